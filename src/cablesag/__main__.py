@@ -1,0 +1,5 @@
+import sys
+
+from cablesag.cli.main import main
+
+sys.exit(main())

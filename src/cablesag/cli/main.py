@@ -1,0 +1,55 @@
+"""Entry point of the ``cablesag`` command."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from cablesag import __version__
+
+# Each name is a module ``cablesag.cli.<name>`` exposing ``register(subparsers)``; the parser it
+# adds sets ``func`` (args -> exit code) as its default.
+COMMANDS = ("robots", "show", "ik", "fk", "workspace", "reproduce")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cablesag",
+        description=(
+            "Static analysis of large cable-driven parallel robots with heavy, elastic cables: "
+            "cable models, inverse kinematics, forward statics, wrench-feasible workspace and "
+            "the studies of Nguyen et al. (IROS 2013)."
+        ),
+        epilog="Run 'cablesag COMMAND --help' for the options of a command.",
+    )
+    parser.add_argument("--version", action="version", version=f"cablesag {__version__}")
+    subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"cablesag.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"cablesag.cli.{name}":
+                raise
+            continue
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not hasattr(args, "func"):
+        parser.print_help()
+        return 0
+    try:
+        return int(args.func(args))
+    except ValueError as exc:
+        # Bad input: the message names the argument, the value and what is allowed.
+        print(f"cablesag: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
