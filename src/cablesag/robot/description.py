@@ -1,0 +1,380 @@
+"""The robot description: a frozen, validated value.
+
+A robot is data: per cable the exit point A_i (world frame) and the attachment point b_i
+(platform frame), the axial stiffness EA, the weight per unit length w and the tension limits;
+the platform's mass, centre of mass and inertia; gravity. Every array is stored as a read-only
+float64 copy and checked on construction, so a ``Robot`` that exists is a valid one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cablesag._validation import FloatArray
+
+__all__ = ["Robot", "RobotFieldError"]
+
+_AXES = "xyz"
+
+
+class RobotFieldError(ValueError):
+    """A refused value of one field of a robot.
+
+    It is a ``ValueError`` whose text names the field, the cable index (when the field is per
+    cable), the value and what is allowed. The parts are kept as attributes so that the file
+    readers can restate the error with the name the field has in their file.
+
+    Attributes
+    ----------
+    field : str
+        Name of the ``Robot`` field, e.g. ``"EA"``.
+    requirement : str
+        What is allowed, e.g. ``"must be > 0 [N]"``.
+    value : object
+        The offending value.
+    cable : int or None
+        Index of the cable (0-based) for per-cable fields.
+    component : int or None
+        Index of the component inside the cable's or the field's vector.
+    """
+
+    def __init__(
+        self,
+        field: str,
+        requirement: str,
+        value: Any,
+        *,
+        cable: int | None = None,
+        component: int | None = None,
+        cable_name: str | None = None,
+    ) -> None:
+        self.field = field
+        self.requirement = requirement
+        self.value = value
+        self.cable = cable
+        self.component = component
+        index = [str(i) for i in (cable, component) if i is not None]
+        label = f"{field}[{', '.join(index)}]" if index else field
+        text = f"{label} {requirement}, got {value!r}"
+        if cable_name is not None:
+            text += f" (cable {cable_name!r})"
+        super().__init__(text)
+
+
+def _readonly(arr: NDArray[Any]) -> FloatArray:
+    out = np.array(arr, dtype=np.float64, copy=True)
+    out.setflags(write=False)
+    return out
+
+
+def _float_array(name: str, value: Any, unit: str) -> FloatArray:
+    if isinstance(value, str | bytes):
+        raise RobotFieldError(name, f"must be a real number or an array of them [{unit}]", value)
+    try:
+        return np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise RobotFieldError(
+            name, f"must be a real number or an array of them [{unit}]", value
+        ) from exc
+
+
+def _first(bad: NDArray[np.bool_]) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.argwhere(bad)[0])
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Robot:
+    """A cable-driven parallel robot with heavy, elastic cables.
+
+    Per-cable values (``EA``, ``w``, ``tension_min``, ``tension_max``) may be given as one
+    number for all cables.
+
+    Parameters
+    ----------
+    name : str
+        Short name, e.g. ``"cogiro"``.
+    anchors : array_like, shape (m, 3)
+        Cable exit points A_i in the world frame [m].
+    attachments : array_like, shape (m, 3)
+        Cable attachment points b_i in the platform frame [m]. Shared points are allowed.
+    EA : array_like, shape (m,) or scalar
+        Axial stiffness E A0 of each cable [N], > 0.
+    w : array_like, shape (m,) or scalar
+        Weight per unit unstrained length of each cable [N/m], >= 0.
+    tension_min, tension_max : array_like, shape (m,) or scalar
+        Admissible cable tensions [N], 0 <= tension_min < tension_max.
+    mass : float
+        Mass of the platform [kg], > 0.
+    com : array_like, shape (3,)
+        Centre of mass of the platform in the platform frame [m].
+    inertia : array_like, shape (3, 3)
+        Inertia matrix of the platform about its centre of mass, axes of the platform frame
+        [kg m^2]; symmetric positive semi-definite.
+    gravity : float
+        Acceleration of gravity along -z [m/s^2], > 0.
+    dof : int
+        Degrees of freedom of the platform (1 to 6); at least ``dof`` cables are needed.
+    cable_names : tuple of str
+        One name per cable; default ``"cable 1"``, ``"cable 2"``, ...
+    bounds : array_like, shape (2, 3), optional
+        Box of the workspace of the platform origin, rows lower and upper corner [m]; default
+        the box of the exit points.
+    description : str
+        Free text: where the data come from.
+    """
+
+    name: str
+    anchors: FloatArray
+    attachments: FloatArray
+    EA: FloatArray
+    w: FloatArray
+    tension_min: FloatArray
+    tension_max: FloatArray
+    mass: float
+    com: FloatArray = field(default_factory=lambda: np.zeros(3))
+    inertia: FloatArray = field(default_factory=lambda: np.zeros((3, 3)))
+    gravity: float = 9.81
+    dof: int = 6
+    cable_names: tuple[str, ...] = ()
+    bounds: FloatArray = None  # type: ignore[assignment]
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise RobotFieldError("name", "must be a non-empty string", self.name)
+        if not isinstance(self.description, str):
+            raise RobotFieldError("description", "must be a string", self.description)
+
+        anchors = _float_array("anchors", self.anchors, "m")
+        if anchors.ndim != 2 or anchors.shape[1] != 3 or anchors.shape[0] == 0:
+            raise RobotFieldError("anchors", "must have shape (m, 3) with m >= 1", anchors.shape)
+        m = anchors.shape[0]
+        names = self._check_names(m)
+        put(self, "cable_names", names)
+
+        dof = self.dof
+        if isinstance(dof, bool) or not isinstance(dof, int | np.integer) or not 1 <= dof <= 6:
+            raise RobotFieldError("dof", "must be an integer from 1 to 6", dof)
+        put(self, "dof", int(dof))
+        if m < dof:
+            raise RobotFieldError(
+                "anchors", f"must hold at least dof = {dof} cables (one row per cable)", m
+            )
+
+        attachments = _float_array("attachments", self.attachments, "m")
+        if attachments.shape != (m, 3):
+            raise RobotFieldError(
+                "attachments", f"must have shape ({m}, 3), one row per cable", attachments.shape
+            )
+        for fname, arr in (("anchors", anchors), ("attachments", attachments)):
+            self._check_finite(fname, arr, "m", names)
+        put(self, "anchors", _readonly(anchors))
+        put(self, "attachments", _readonly(attachments))
+
+        per_cable = {}
+        for fname, unit in (("EA", "N"), ("w", "N/m"), ("tension_min", "N"), ("tension_max", "N")):
+            arr = _float_array(fname, getattr(self, fname), unit)
+            if arr.ndim == 0:
+                arr = np.full(m, float(arr))
+            if arr.shape != (m,):
+                raise RobotFieldError(
+                    fname, f"must be a number or have shape ({m},), one per cable", arr.shape
+                )
+            self._check_finite(fname, arr, unit, names)
+            per_cable[fname] = arr
+        self._check_bound(per_cable["EA"], "EA", "> 0 [N]", per_cable["EA"] > 0, names)
+        self._check_bound(per_cable["w"], "w", ">= 0 [N/m]", per_cable["w"] >= 0, names)
+        tmin, tmax = per_cable["tension_min"], per_cable["tension_max"]
+        self._check_bound(tmin, "tension_min", ">= 0 [N]", tmin >= 0, names)
+        bad = ~(tmin < tmax)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise RobotFieldError(
+                "tension_min",
+                f"must be < tension_max = {tmax[i]!r} [N]",
+                tmin[i].item(),
+                cable=i,
+                cable_name=names[i],
+            )
+        for fname, arr in per_cable.items():
+            put(self, fname, _readonly(arr))
+
+        mass = _float_array("mass", self.mass, "kg")
+        if mass.ndim != 0 or not np.isfinite(mass) or not mass > 0:
+            raise RobotFieldError("mass", "must be a finite number > 0 [kg]", _item(mass))
+        put(self, "mass", float(mass))
+        gravity = _float_array("gravity", self.gravity, "m/s^2")
+        if gravity.ndim != 0 or not np.isfinite(gravity) or not gravity > 0:
+            raise RobotFieldError("gravity", "must be a finite number > 0 [m/s^2]", _item(gravity))
+        put(self, "gravity", float(gravity))
+
+        com = _float_array("com", self.com, "m")
+        if com.shape != (3,):
+            raise RobotFieldError("com", "must have shape (3,)", com.shape)
+        self._check_finite("com", com, "m", None)
+        put(self, "com", _readonly(com))
+
+        inertia = _float_array("inertia", self.inertia, "kg m^2")
+        if inertia.shape != (3, 3):
+            raise RobotFieldError("inertia", "must have shape (3, 3)", inertia.shape)
+        self._check_finite("inertia", inertia, "kg m^2", None)
+        scale = max(float(np.abs(inertia).max()), 1e-300)
+        asym = np.abs(inertia - inertia.T) > 1e-9 * scale
+        if asym.any():
+            i, j = _first(asym)
+            raise RobotFieldError(
+                "inertia",
+                f"must be symmetric [kg m^2], but inertia[{i}, {j}] = {inertia[i, j]!r} and "
+                f"inertia[{j}, {i}] = {inertia[j, i]!r}",
+                inertia.tolist(),
+            )
+        eig = np.linalg.eigvalsh(inertia)
+        if eig[0] < -1e-9 * scale:
+            raise RobotFieldError(
+                "inertia",
+                f"must be positive semi-definite [kg m^2], but its smallest eigenvalue is "
+                f"{eig[0]!r}",
+                inertia.tolist(),
+            )
+        put(self, "inertia", _readonly(inertia))
+
+        if self.bounds is None:
+            bounds = np.stack([anchors.min(axis=0), anchors.max(axis=0)])
+            # A box of coplanar exit points would be flat: extend it down to z = 0.
+            bounds[0, 2] = min(bounds[0, 2], 0.0)
+        else:
+            bounds = _float_array("bounds", self.bounds, "m")
+        if bounds.shape != (2, 3):
+            raise RobotFieldError(
+                "bounds", "must have shape (2, 3): lower and upper corner [m]", bounds.shape
+            )
+        self._check_finite("bounds", bounds, "m", None)
+        bad = ~(bounds[0] <= bounds[1])
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise RobotFieldError(
+                "bounds",
+                f"lower corner must be <= the upper corner {bounds[1, j]!r} [m] along {_AXES[j]}",
+                bounds[0, j].item(),
+                component=j,
+            )
+        put(self, "bounds", _readonly(bounds))
+
+    def _check_names(self, m: int) -> tuple[str, ...]:
+        names = self.cable_names
+        if names is None or len(names) == 0:
+            return tuple(f"cable {i + 1}" for i in range(m))
+        if isinstance(names, str):
+            raise RobotFieldError("cable_names", "must be a sequence of strings", names)
+        names = tuple(names)
+        if len(names) != m:
+            raise RobotFieldError("cable_names", f"must hold {m} names, one per cable", names)
+        for i, n in enumerate(names):
+            if not isinstance(n, str) or not n.strip():
+                raise RobotFieldError("cable_names", "must be a non-empty string", n, cable=i)
+        return names
+
+    @staticmethod
+    def _check_finite(
+        fname: str, arr: FloatArray, unit: str, names: tuple[str, ...] | None
+    ) -> None:
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            _raise_at(fname, f"must be finite [{unit}]", arr, bad, names)
+
+    @staticmethod
+    def _check_bound(
+        arr: FloatArray, fname: str, rule: str, ok: NDArray[np.bool_], names: tuple[str, ...]
+    ) -> None:
+        if not ok.all():
+            _raise_at(fname, f"must be {rule}", arr, ~ok, names)
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return int(self.anchors.shape[0])
+
+    def replace(self, **changes: Any) -> Robot:
+        """Return a copy with some fields changed, validated again.
+
+        Examples
+        --------
+        >>> from cablesag import load_robot
+        >>> load_robot("cogiro").replace(mass=210.0).mass
+        210.0
+        """
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise ValueError(
+                f"Robot has no field {unknown[0]!r}; the fields are {', '.join(sorted(names))}"
+            )
+        return dataclasses.replace(self, **changes)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Robot):
+            return NotImplemented
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray):
+                if not np.array_equal(a, b):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    def __hash__(self) -> int:
+        return hash(
+            (
+                self.name,
+                self.m,
+                self.anchors.tobytes(),
+                self.attachments.tobytes(),
+                self.EA.tobytes(),
+                self.mass,
+            )
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot(name={self.name!r}, m={self.m}, dof={self.dof}, mass={self.mass!r} kg, "
+            f"EA={_compact(self.EA)} N, w={_compact(self.w)} N/m, "
+            f"tensions={_compact(self.tension_min)}..{_compact(self.tension_max)} N)"
+        )
+
+
+def _compact(arr: FloatArray) -> str:
+    if np.all(arr == arr[0]):
+        return repr(float(arr[0]))
+    return "[" + ", ".join(f"{v:g}" for v in arr) + "]"
+
+
+def _item(arr: FloatArray) -> Any:
+    return arr.item() if arr.ndim == 0 else arr.tolist()
+
+
+def _raise_at(
+    fname: str,
+    requirement: str,
+    arr: FloatArray,
+    bad: NDArray[np.bool_],
+    names: tuple[str, ...] | None,
+) -> None:
+    index = _first(bad)
+    value = arr[index].item()
+    if names is not None:
+        # Per-cable field: the first axis is the cable.
+        cable = index[0]
+        component = index[1] if len(index) > 1 else None
+        raise RobotFieldError(
+            fname, requirement, value, cable=cable, component=component, cable_name=names[cable]
+        )
+    if len(index) == 1:
+        raise RobotFieldError(fname, requirement, value, component=index[0])
+    raise RobotFieldError(f"{fname}[{index[0]}]", requirement, value, component=index[1])
