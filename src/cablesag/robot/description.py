@@ -59,7 +59,10 @@ class RobotFieldError(ValueError):
         self.cable = cable
         self.component = component
         index = [str(i) for i in (cable, component) if i is not None]
-        label = f"{field}[{', '.join(index)}]" if index else field
+        if index and field.endswith("]"):
+            label = f"{field[:-1]}, {', '.join(index)}]"  # e.g. "inertia[0, 1]"
+        else:
+            label = f"{field}[{', '.join(index)}]" if index else field
         text = f"{label} {requirement}, got {value!r}"
         if cable_name is not None:
             text += f" (cable {cable_name!r})"
@@ -197,7 +200,7 @@ class Robot:
             i = int(np.argmax(bad))
             raise RobotFieldError(
                 "tension_min",
-                f"must be < tension_max = {tmax[i]!r} [N]",
+                f"must be < tension_max = {float(tmax[i])!r} [N]",
                 tmin[i].item(),
                 cable=i,
                 cable_name=names[i],
@@ -230,8 +233,8 @@ class Robot:
             i, j = _first(asym)
             raise RobotFieldError(
                 "inertia",
-                f"must be symmetric [kg m^2], but inertia[{i}, {j}] = {inertia[i, j]!r} and "
-                f"inertia[{j}, {i}] = {inertia[j, i]!r}",
+                f"must be symmetric [kg m^2], but inertia[{i}, {j}] = {float(inertia[i, j])!r} and "
+                f"inertia[{j}, {i}] = {float(inertia[j, i])!r}",
                 inertia.tolist(),
             )
         eig = np.linalg.eigvalsh(inertia)
@@ -239,7 +242,7 @@ class Robot:
             raise RobotFieldError(
                 "inertia",
                 f"must be positive semi-definite [kg m^2], but its smallest eigenvalue is "
-                f"{eig[0]!r}",
+                f"{float(eig[0])!r}",
                 inertia.tolist(),
             )
         put(self, "inertia", _readonly(inertia))
@@ -259,8 +262,9 @@ class Robot:
         if bad.any():
             j = int(np.argmax(bad))
             raise RobotFieldError(
-                "bounds",
-                f"lower corner must be <= the upper corner {bounds[1, j]!r} [m] along {_AXES[j]}",
+                "bounds[0]",
+                f"must be <= bounds[1, {j}] = {float(bounds[1, j])!r} [m] (lower corner along "
+                f"{_AXES[j]})",
                 bounds[0, j].item(),
                 component=j,
             )
