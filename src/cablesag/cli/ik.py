@@ -1,0 +1,245 @@
+"""``cablesag ik``: unstrained cable lengths and cable forces for one pose, per cable model."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import warnings
+from typing import Any
+
+import numpy as np
+
+from cablesag.statics.analysis import ANALYSES, BOUNDS, METHODS
+
+_EPILOG = (
+    "Which analysis feeds which model: with --analysis simplified, massless and elastic use "
+    "the massless tension distribution and the other models the simplified one (the paper's "
+    "Sec. VI); with massless or exact, every model uses that analysis' H. "
+    "Exit status: 0 if the pose is feasible for every model shown, 1 if not, 2 on bad input."
+)
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``ik`` sub-command to the ``cablesag`` parser."""
+    p = subparsers.add_parser(
+        "ik",
+        help="inverse kinematics: unstrained cable lengths and forces for a pose",
+        description=(
+            "Tension distribution and inverse kinematics at one pose: the unstrained length "
+            "L0, the horizontal and vertical tension components H and V and the end tensions "
+            "of every cable, for one cable model or all of them, with the validity indicators "
+            "nu_max (eq. 35) and eta_max (eq. 36)."
+        ),
+        epilog=_EPILOG,
+    )
+    p.add_argument(
+        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
+    )
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument(
+        "--position",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        help="platform origin in the world frame [m]",
+    )
+    where.add_argument(
+        "--com",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        help="platform centre of mass in the world frame [m]",
+    )
+    p.add_argument(
+        "--euler",
+        nargs=3,
+        type=float,
+        metavar=("A", "B", "C"),
+        default=(0.0, 0.0, 0.0),
+        help="intrinsic X-Y-Z Euler angles [rad, or deg with --degrees] (default: 0 0 0)",
+    )
+    p.add_argument("--degrees", action="store_true", help="--euler is in degrees")
+    p.add_argument(
+        "--mass",
+        type=float,
+        default=None,
+        metavar="KG",
+        help="total moving mass at the centre of mass [kg] (default: the robot's platform)",
+    )
+    p.add_argument(
+        "--model",
+        default="all",
+        metavar="NAME|all",
+        help="cable model name, or all (default: all)",
+    )
+    p.add_argument(
+        "--analysis",
+        default="simplified",
+        metavar="|".join(ANALYSES),
+        help="static analysis (default: simplified)",
+    )
+    p.add_argument(
+        "--method",
+        default="polygon",
+        metavar="|".join(METHODS),
+        help="tension distribution method (default: polygon)",
+    )
+    p.add_argument(
+        "--bounds",
+        default="H",
+        metavar="|".join(BOUNDS),
+        help="quantity the tension limits bound in the simplified and exact analyses "
+        "(default: H, eq. 24)",
+    )
+    p.add_argument(
+        "--nu-warn",
+        type=float,
+        default=None,
+        metavar="NU",
+        help="warn when nu_max passes this (default: the library's)",
+    )
+    p.add_argument(
+        "--eta-warn",
+        type=float,
+        default=None,
+        metavar="ETA",
+        help="warn when eta_max passes this (default: the library's)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
+    p.set_defaults(func=run)
+
+
+def _floats(a: Any) -> Any:
+    """Array -> nested lists of floats, non-finite values as null (valid JSON)."""
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 0:
+        value = float(arr)
+        return value if math.isfinite(value) else None
+    return [_floats(x) for x in arr]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``cablesag ik``; returns the exit status."""
+    import cablesag
+    from cablesag.geometry import com_from_position
+    from cablesag.kinematics import inverse
+
+    robot = cablesag.load_robot(args.robot)
+    euler = np.asarray(args.euler, dtype=np.float64)
+    if args.degrees:
+        euler = np.deg2rad(euler)
+    options: dict[str, Any] = {}
+    if args.nu_warn is not None:
+        options["nu_warn"] = args.nu_warn
+    if args.eta_warn is not None:
+        options["eta_warn"] = args.eta_warn
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", inverse.CableModelValidityWarning)
+        out = inverse.inverse_kinematics(
+            robot,
+            com=args.com,
+            position=args.position,
+            euler=euler,
+            mass=args.mass,
+            model=args.model,
+            analysis=args.analysis,
+            method=args.method,
+            bounds=args.bounds,
+            **options,
+        )
+    notes = [str(w.message) for w in caught if issubclass(w.category, Warning)]
+    results = dict(out) if isinstance(out, inverse.InverseKinematicsSet) else {out.model: out}
+    first = next(iter(results.values()))
+    statics = first.statics
+    mass = robot.mass if args.mass is None else args.mass
+    feasible = all(bool(r.feasible) for r in results.values())
+    reasons = sorted({str(r.reason) for r in results.values() if not bool(r.feasible)})
+    position = np.asarray(statics.position)
+    com = com_from_position(robot, position, euler)
+    summary = {
+        "robot": robot.name,
+        "analysis": args.analysis,
+        "method": args.method,
+        "bounds": args.bounds,
+        "mass": float(mass),
+        "position": _floats(position),
+        "com": _floats(com),
+        "euler": _floats(euler),
+        "feasible": feasible,
+        "reason": "; ".join(reasons),
+        # The worst case over the models shown.
+        "nu_max": _floats(np.nanmax([r.nu_max for r in results.values()])) if feasible else None,
+        "eta_max": _floats(np.nanmax([r.eta_max for r in results.values()])) if feasible else None,
+        "models": {
+            name: {
+                "analysis": r.analysis,
+                "feasible": bool(r.feasible),
+                "L0": _floats(r.L0),
+                "H": _floats(r.H),
+                "V": _floats(r.V),
+                "tension_B": _floats(r.tension_B),
+                "tension_A": _floats(r.tension_A),
+                "nu_max": _floats(r.nu_max),
+                "eta_max": _floats(r.eta_max),
+            }
+            for name, r in results.items()
+        },
+        "warnings": notes,
+    }
+    if args.json:
+        json.dump(summary, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        _print_tables(robot, summary, results)
+    return 0 if feasible else 1
+
+
+def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = Console(width=max(Console().width, 120))
+    pose = ", ".join(f"{v:.4f}" for v in summary["com"])
+    console.print(
+        f"[bold]{robot.name}[/bold]  centre of mass ({pose}) m, mass {summary['mass']:g} kg, "
+        f"analysis {summary['analysis']}, method {summary['method']}"
+    )
+    if not summary["feasible"]:
+        console.print(f"[bold red]infeasible[/bold red]: {escape(summary['reason'])}")
+        return
+    names = list(results)
+    ref = "elastic-catenary" if "elastic-catenary" in results else names[0]
+    others = [n for n in names if n != ref]
+    lengths = Table(title=escape(f"unstrained lengths L0: {ref} [m], the others' difference [mm]"))
+    lengths.add_column("cable")
+    lengths.add_column(ref, justify="right")
+    for name in others:
+        lengths.add_column(name, justify="right")
+    base = results[ref].L0
+    for i, cable in enumerate(robot.cable_names):
+        diffs = (f"{1e3 * (results[n].L0[i] - base[i]):+.3f}" for n in others)
+        lengths.add_row(cable, f"{base[i]:.6f}", *diffs)
+    lengths.add_row("nu_max", *(f"{float(results[n].nu_max):.4g}" for n in [ref, *others]))
+    lengths.add_row("eta_max", *(f"{float(results[n].eta_max):.4g}" for n in [ref, *others]))
+    console.print(lengths)
+    # One force table per analysis, from its reference model (the elastic catenary, if shown).
+    groups: dict[str, list[str]] = {}
+    for name in names:
+        groups.setdefault(results[name].analysis, []).append(name)
+    for analysis, members in groups.items():
+        name = "elastic-catenary" if "elastic-catenary" in members else members[0]
+        r = results[name]
+        forces = Table(title=escape(f"{name} forces [N] (H from the {analysis} analysis)"))
+        for col in ("cable", "H", "V", "tension_B", "tension_A"):
+            forces.add_column(col, justify="left" if col == "cable" else "right")
+        for i, cable in enumerate(robot.cable_names):
+            forces.add_row(
+                cable,
+                *(f"{getattr(r, q)[i]:.3f}" for q in ("H", "V", "tension_B", "tension_A")),
+            )
+        console.print(forces)
+    for note in summary["warnings"]:
+        console.print(f"[yellow]warning[/yellow]: {escape(note)}")

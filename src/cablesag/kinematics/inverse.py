@@ -1,0 +1,371 @@
+"""Inverse kinematics: the unstrained cable lengths that hold a pose, with every cable model.
+
+A pose (platform origin or centre of mass, orientation) and the load give cable forces by a
+static analysis (``cablesag.statics.analysis``); each cable model then turns the horizontal
+component ``H`` of every cable into its unstrained length ``L0`` and its vertical component
+``V`` (the model's inverse, ``cablesag.cables``).  Which analysis feeds which model:
+
+============  ===============================  ==================  ==================
+model         ``analysis="simplified"``        ``"massless"``      ``"exact"``
+============  ===============================  ==================  ==================
+massless      massless tensions (L0 = chord)   massless tensions   exact H
+elastic       massless tensions (eq. 32)       massless tensions   exact H
+hefty-r1/2/3  simplified H (eq. 20, 23)        massless H          exact H
+catenary      simplified H                     massless H          exact H
+elastic-cat.  simplified H                     massless H          exact H
+============  ===============================  ==================  ==================
+
+This is Sec. VI of the paper: the massless and elastic models are used with the massless
+tension distribution, the hefty models with the simplified one, and the elastic catenary at
+the same ``H`` as the hefty models is the reference.  With the massless analysis the
+horizontal component is ``H = tension x_b / L``.  With the exact analysis every model gets the
+``H`` that holds the platform with elastic-catenary cables, so the elastic catenary's lengths
+and forces are then an exact equilibrium.
+
+The validity indicators: ``nu = w x_b / H`` (eq. 21, 35) and ``eta = tension / EA`` (eq. 36,
+with the larger of the two end tensions); ``nu_max`` and ``eta_max`` are their maxima over the
+cables.  When they pass ``nu_warn`` or ``eta_warn`` a `CableModelValidityWarning` is issued,
+since that is where the simplified models lose accuracy (Sec. IV).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from cablesag import cables
+from cablesag._validation import FloatArray, check_choice
+from cablesag.statics import analysis as _analysis
+from cablesag.statics.analysis import StaticsResult
+
+__all__ = [
+    "DEFAULT_ETA_WARN",
+    "DEFAULT_NU_WARN",
+    "CableModelValidityWarning",
+    "InverseKinematicsResult",
+    "InverseKinematicsSet",
+    "inverse_kinematics",
+    "lengths_by_model",
+]
+
+DEFAULT_NU_WARN = 0.1
+"""nu_max above which the parabolic simplification (eq. 20) is flagged [-]."""
+
+DEFAULT_ETA_WARN = 0.005
+"""eta_max above which the strain no longer leaves the cable shape unchanged [-]."""
+
+_FED_BY_MASSLESS = ("massless", "elastic")
+
+
+class CableModelValidityWarning(UserWarning):
+    """The validity indicators nu_max (eq. 35) or eta_max (eq. 36) passed their thresholds.
+
+    Filter it like any warning, e.g.
+    ``warnings.simplefilter("ignore", CableModelValidityWarning)``.
+    """
+
+
+@dataclass(frozen=True, eq=False)
+class InverseKinematicsResult:
+    """Unstrained lengths and cable forces of one cable model at a batch of poses.
+
+    Shapes: ``(..., m)`` per cable and ``(...)`` per pose, ``...`` the batch shape of the pose
+    inputs (empty for one pose).  Entries of infeasible poses are NaN; ``feasible`` and
+    ``reason`` say why.
+
+    Attributes
+    ----------
+    model : str
+        Cable model name (``cablesag.cables.MODEL_NAMES``).
+    analysis : str
+        The static analysis that gave ``H`` for this model (see the module text).
+    L0 : ndarray, shape (..., m)
+        Unstrained cable lengths [m].
+    H : ndarray, shape (..., m)
+        Horizontal component of the cable tension [N].
+    V : ndarray, shape (..., m)
+        Vertical component of the tension at B, along the arc from A to B [N].
+    tension_A, tension_B : ndarray, shape (..., m)
+        Tension at the exit point A and at the attachment point B [N].
+    nu, eta : ndarray, shape (..., m)
+        ``w x_b / H`` (eq. 21) and ``max(tension_A, tension_B) / EA`` [-].
+    nu_max, eta_max : ndarray, shape (...)
+        Maxima of ``nu`` and ``eta`` over the cables (eq. 35, 36) [-].
+    feasible : ndarray of bool, shape (...)
+        The static analysis found forces within the bounds, and the model's inverse converged.
+    reason : ndarray of str, shape (...)
+        Empty where feasible, else why not.
+    statics : StaticsResult
+        The static analysis that fed this model (its bounds, residual, pose and geometry).
+    """
+
+    model: str
+    analysis: str
+    L0: FloatArray
+    H: FloatArray
+    V: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+    nu: FloatArray
+    eta: FloatArray
+    nu_max: FloatArray
+    eta_max: FloatArray
+    feasible: np.ndarray
+    reason: np.ndarray
+    statics: StaticsResult
+
+
+class InverseKinematicsSet(Mapping[str, InverseKinematicsResult]):
+    """Results of several cable models at the same poses: a read-only mapping name -> result."""
+
+    def __init__(self, results: Mapping[str, InverseKinematicsResult]) -> None:
+        self._results = dict(results)
+
+    def __getitem__(self, name: str) -> InverseKinematicsResult:
+        try:
+            return self._results[name]
+        except KeyError:
+            raise KeyError(
+                f"no result for model {name!r}; models: {', '.join(map(repr, self._results))}"
+            ) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._results)
+
+    def __len__(self) -> int:
+        return len(self._results)
+
+    def __repr__(self) -> str:
+        return f"InverseKinematicsSet(models={list(self._results)})"
+
+    def stack(self, field: str = "L0") -> FloatArray:
+        """One field of every model stacked on a new first axis, in the mapping's order.
+
+        Parameters
+        ----------
+        field : str
+            Attribute of `InverseKinematicsResult`, e.g. ``"L0"`` or ``"nu_max"``.
+
+        Returns
+        -------
+        ndarray, shape (n_models, ...)
+        """
+        return np.stack([np.asarray(getattr(r, field)) for r in self._results.values()])
+
+
+def lengths_by_model(
+    result: InverseKinematicsResult | Mapping[str, InverseKinematicsResult],
+) -> dict[str, FloatArray]:
+    """The unstrained lengths of every model in an inverse-kinematics result.
+
+    Parameters
+    ----------
+    result : InverseKinematicsResult or mapping of them
+        What `inverse_kinematics` returned (one model or ``model="all"``).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (..., m)
+        ``L0`` [m] per model name, ready for ``cablesag.forward_statics``.
+    """
+    if isinstance(result, InverseKinematicsResult):
+        return {result.model: result.L0}
+    return {name: r.L0 for name, r in result.items()}
+
+
+def _feeding_analysis(model: str, analysis: str) -> str:
+    if analysis == "simplified" and model in _FED_BY_MASSLESS:
+        return "massless"
+    return analysis
+
+
+def _model_result(
+    robot: Any,
+    name: str,
+    flat: dict[str, Any],
+    statics: StaticsResult,
+    shape: tuple[int, ...],
+) -> InverseKinematicsResult:
+    """Apply one cable model's inverse to the H of a flat statics result."""
+    x_b, z_b, H = flat["x_b"], flat["z_b"], flat["H"]
+    ok = np.asarray(flat["feasible"], dtype=bool)
+    n, m = H.shape
+    L0 = np.full((n, m), np.nan)
+    V = np.full((n, m), np.nan)
+    tA = np.full((n, m), np.nan)
+    tB = np.full((n, m), np.nan)
+    converged = np.ones(n, dtype=bool)
+    if ok.any():
+        every = bool(ok.all())
+        sel = slice(None) if every else ok
+        r = cables.model(name).inverse(x_b[sel], z_b[sel], H[sel], EA=robot.EA, w=robot.w)
+        parts = (r.L0, r.V, r.tension_A, r.tension_B)
+        if every:
+            L0, V, tA, tB = (np.asarray(a, dtype=np.float64) for a in parts)
+        else:
+            L0[sel], V[sel], tA[sel], tB[sel] = parts
+        conv = np.asarray(r.converged, dtype=bool)
+        if not conv.all():
+            converged[sel] = conv.all(axis=-1)
+    feasible = statics.feasible
+    reason = statics.reason
+    if not converged.all():
+        # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
+        bad = ~converged
+        for arr in (L0, V, tA, tB):
+            arr[bad] = np.nan
+        feasible = feasible & ~bad.reshape(shape)
+        reason = reason.copy()
+        reason.reshape(-1)[bad] = f"the {name} inverse did not converge"
+    nu = robot.w * x_b / H
+    eta = np.maximum(tA, tB) / robot.EA
+    nu_max = nu.max(axis=1)
+    eta_max = eta.max(axis=1)
+
+    def per_cable(a: np.ndarray) -> np.ndarray:
+        return a.reshape(*shape, m)
+
+    return InverseKinematicsResult(
+        model=name,
+        analysis=flat["analysis"],
+        L0=per_cable(L0),
+        H=statics.H,
+        V=per_cable(V),
+        tension_A=per_cable(tA),
+        tension_B=per_cable(tB),
+        nu=per_cable(nu),
+        eta=per_cable(eta),
+        nu_max=nu_max.reshape(shape),
+        eta_max=eta_max.reshape(shape),
+        feasible=feasible,
+        reason=reason,
+        statics=statics,
+    )
+
+
+def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
+    """One CableModelValidityWarning naming the models and how far they went."""
+    lines = []
+    for name, r in results.items():
+        nu_max = np.nanmax(r.nu_max, initial=0.0)
+        eta_max = np.nanmax(r.eta_max, initial=0.0)
+        parts = []
+        if nu_max > nu_warn:
+            count = int(np.count_nonzero(r.nu_max > nu_warn))
+            parts.append(f"nu_max = {nu_max:.4g} > {nu_warn:g} at {count} pose(s)")
+        if eta_max > eta_warn:
+            count = int(np.count_nonzero(r.eta_max > eta_warn))
+            parts.append(f"eta_max = {eta_max:.4g} > {eta_warn:g} at {count} pose(s)")
+        if parts:
+            lines.append(f"{name}: {', '.join(parts)}")
+    if lines:
+        warnings.warn(
+            "cable model validity thresholds passed (nu_warn, eta_warn): " + "; ".join(lines),
+            CableModelValidityWarning,
+            stacklevel=3,
+        )
+
+
+def _threshold(name: str, value: float) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}") from exc
+    if not out >= 0:
+        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
+    return out
+
+
+def inverse_kinematics(
+    robot: Any,
+    *,
+    com: ArrayLike | None = None,
+    position: ArrayLike | None = None,
+    euler: ArrayLike = (0.0, 0.0, 0.0),
+    mass: ArrayLike | None = None,
+    model: str = "hefty-r2",
+    analysis: str = "simplified",
+    method: str = "polygon",
+    applied: ArrayLike | None = None,
+    bounds: str = "H",
+    nu_warn: float = DEFAULT_NU_WARN,
+    eta_warn: float = DEFAULT_ETA_WARN,
+) -> InverseKinematicsResult | InverseKinematicsSet:
+    """Unstrained cable lengths and cable forces that hold the platform at a batch of poses.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (``cablesag.load_robot``).
+    com : array_like, shape (..., 3), optional
+        Centre of mass of the platform in the world frame [m].  Give ``com`` or ``position``.
+    position : array_like, shape (..., 3), optional
+        Platform frame's origin in the world frame [m].
+    euler : array_like, shape (..., 3)
+        Intrinsic X-Y-Z Euler angles of the platform [rad].
+    mass : array_like, shape (...), optional
+        Total moving mass at the platform's centre of mass [kg]; None: the robot's own.
+    model : str
+        Cable model (``cablesag.cables.MODEL_NAMES``), or ``"all"`` for every one.
+    analysis : {"simplified", "massless", "exact"}
+        Static analysis giving the forces (which feeds which model: see the module text).
+    method : {"polygon", "closed-form", "improved-closed-form", "qp"}
+        Tension distribution method.
+    applied : array_like, shape (..., 6), optional
+        Wrench applied to the platform besides gravity: force [N] and moment about the
+        platform origin [N m], world frame.
+    bounds : {"H", "tension_B"}
+        Quantity bounded by the tension limits in the simplified and exact analyses.
+    nu_warn : float
+        Warn when nu_max passes this [-] (``math.inf``: never).
+    eta_warn : float
+        Warn when eta_max passes this [-] (``math.inf``: never).
+
+    Returns
+    -------
+    InverseKinematicsResult or InverseKinematicsSet
+        One model's result, or with ``model="all"`` a mapping from model name to results.
+
+    Warns
+    -----
+    CableModelValidityWarning
+        When nu_max or eta_max pass ``nu_warn`` or ``eta_warn`` at some feasible pose.
+
+    Examples
+    --------
+    >>> import cablesag
+    >>> robot = cablesag.load_robot("cogiro")
+    >>> ik = cablesag.inverse_kinematics(robot, com=(0.0, 0.0, 1.0), mass=210.0)
+    >>> ik.L0.shape, bool(ik.feasible)
+    ((8,), True)
+    """
+    names = tuple(cables.MODEL_NAMES)
+    check_choice("model", model, (*names, "all"))
+    check_choice("analysis", analysis, _analysis.ANALYSES)
+    check_choice("method", method, _analysis.METHODS)
+    check_choice("bounds", bounds, _analysis.BOUNDS)
+    nu_warn = _threshold("nu_warn", nu_warn)
+    eta_warn = _threshold("eta_warn", eta_warn)
+    wanted = names if model == "all" else (model,)
+    poses = _analysis._prepare(robot, com, position, euler, mass, applied)
+    g = poses.geometry
+    flats: dict[str, dict[str, Any]] = {}
+    finished: dict[str, StaticsResult] = {}
+    results: dict[str, InverseKinematicsResult] = {}
+    for name in wanted:
+        feed = _feeding_analysis(name, analysis)
+        if feed not in flats:
+            flat = _analysis._solve(robot, poses, feed, method, bounds)
+            flat["x_b"], flat["z_b"] = g.x_b, g.z_b
+            flats[feed] = flat
+            finished[feed] = _analysis._finish(poses, flat)
+        results[name] = _model_result(robot, name, flats[feed], finished[feed], poses.shape)
+    _warn(results, nu_warn, eta_warn)
+    if model == "all":
+        return InverseKinematicsSet(results)
+    return results[model]

@@ -1,0 +1,585 @@
+"""Static analyses of a robot at a pose: massless, simplified (eq. 20/23) and exact.
+
+Three ways to find cable forces that hold the platform, from the crudest to the reference:
+
+``"massless"``
+    Straight, weightless cables: ``W t + w_ext = 0`` with ``tension_min <= t <= tension_max``.
+    ``H = t x_b / L`` and ``V = t z_b / L``; the tension is the same at both ends.
+``"simplified"``
+    The linear relation of eq. 20 (paper ref. [13]), ``V_i = H_i z_b,i / x_b,i + w_i L_i / 2``,
+    makes the cable force ``f_i = H_i (L_i / x_b,i) u_i - (w_i L_i / 2) e_z``, so equilibrium is
+    linear in the horizontal components:
+    ``W diag(L / x_b) H = -w_ext + sum_i (w_i L_i / 2) [e_z; Rb_i x e_z]`` (eq. 23).  The bounds
+    of eq. 24 apply to ``H`` (``bounds="H"``, the paper's choice) or to the tension at B
+    (``bounds="tension_B"``, turned exactly into bounds on ``H`` per cable).  The cable weight
+    is ``w L`` (the chord), half of it carried at each end, so ``tension_A`` is
+    ``sqrt(H^2 + (V - w L)^2)``.
+``"exact"``
+    Elastic-catenary cables (Irvine): each cable's ``V_i(H_i)`` and ``L0_i`` come from the
+    elastic-catenary inverse at ``H_i``, and the 6 equilibrium equations in the m unknowns ``H``
+    are solved by Newton from the simplified solution ``H_s``.  With m > 6 the equations leave
+    ``m - 6`` degrees of freedom; the rule that fixes them: **the correction ``H - H_s`` is
+    orthogonal to the null space of the simplified matrix ``W diag(L / x_b)``**, i.e. the exact
+    solution keeps the null-space coordinates of the simplified one and only its particular
+    part changes.  That leaves a square 6 x 6 Newton system in the row-space coordinates.  The
+    bounds are checked again on the exact forces.
+
+Everything is vectorised over a batch of poses: no Python loop over poses in the hot path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from cablesag import cables, geometry
+from cablesag._validation import (
+    FloatArray,
+    as_float_array,
+    check_choice,
+    require_positive,
+    require_shape,
+)
+from cablesag.statics import distribution
+
+__all__ = [
+    "ANALYSES",
+    "BOUNDS",
+    "METHODS",
+    "StaticsResult",
+    "elastic_catenary_dV_dH",
+    "tension_distribution",
+]
+
+ANALYSES = ("simplified", "massless", "exact")
+METHODS = distribution.METHODS
+BOUNDS = ("H", "tension_B")
+
+# Status codes of StaticsResult.status (the reason text says more).
+STATUS_OK = 0
+STATUS_DISTRIBUTION_FAILED = 1
+STATUS_VERTICAL_CABLE = 2
+STATUS_NOT_CONVERGED = 3
+STATUS_BOUND_VIOLATED = 4
+STATUS_NO_START = 5
+
+_EXACT_MAX_ITER = 30
+_EXACT_RTOL = 1e-12  # residual tolerance, relative to the platform's weight (or load)
+_BOUND_RTOL = 1e-9  # slack on the bounds re-checked after the exact solve, relative
+_X_B_MIN = 1e-9  # [m] below this span a cable counts as vertical (L / x_b breaks down)
+
+
+@dataclass(frozen=True, eq=False)
+class StaticsResult:
+    """Cable forces that hold the platform at a batch of poses.
+
+    Shapes: ``(..., m)`` per cable, ``(...)`` per pose, where ``...`` is the batch shape of the
+    pose inputs (empty for a single pose).
+
+    Attributes
+    ----------
+    analysis : str
+        ``"massless"``, ``"simplified"`` or ``"exact"``.
+    method : str
+        Tension distribution method used (for ``"exact"``: the one of its simplified start).
+    bounds : str
+        Bounded quantity: ``"tension"`` (massless), ``"H"`` or ``"tension_B"``.
+    H : ndarray, shape (..., m)
+        Horizontal component of the cable tension [N].  NaN where ``success`` is False.
+    V : ndarray, shape (..., m)
+        Vertical component of the tension at B, along the arc from A to B [N].
+    tension_B, tension_A : ndarray, shape (..., m)
+        Tension at B and at A [N].
+    bounded : ndarray, shape (..., m)
+        The quantity the bounds apply to (tension, H or tension_B) [N].
+    lower, upper : ndarray, shape (m,)
+        The bounds on ``bounded`` [N] (the robot's tension limits).
+    success : ndarray of bool, shape (...)
+        The solver found forces (distribution succeeded; for ``"exact"``, Newton converged).
+    feasible : ndarray of bool, shape (...)
+        ``success`` and every ``bounded`` within ``[lower, upper]``.
+    status : ndarray of int, shape (...)
+        0 if feasible, else a code (1 distribution failed, 2 vertical cable, 3 Newton did not
+        converge, 4 bound violated by the exact forces, 5 no simplified start).
+    reason : ndarray of str, shape (...)
+        Empty if feasible, else why not.
+    iterations : ndarray of int, shape (...)
+        Newton iterations (``"exact"``; 0 for the linear analyses).
+    residual : ndarray, shape (...)
+        Norm of the 6 equilibrium equations of the analysis' own cable model at the
+        solution [N, N m mixed]; NaN where ``success`` is False.
+    position, euler : ndarray, shape (..., 3)
+        Pose: platform origin [m] and intrinsic X-Y-Z Euler angles [rad].
+    x_b, z_b, L : ndarray, shape (..., m)
+        Cable-plane span, height of B above A and chord [m].
+    """
+
+    analysis: str
+    method: str
+    bounds: str
+    H: FloatArray
+    V: FloatArray
+    tension_B: FloatArray
+    tension_A: FloatArray
+    bounded: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    success: np.ndarray
+    feasible: np.ndarray
+    status: np.ndarray
+    reason: np.ndarray
+    iterations: np.ndarray
+    residual: FloatArray
+    position: FloatArray
+    euler: FloatArray
+    x_b: FloatArray
+    z_b: FloatArray
+    L: FloatArray
+
+
+# --------------------------------------------------------------------------------------------
+# Inputs
+
+
+@dataclass(frozen=True, eq=False)
+class _Poses:
+    """A validated, flattened batch of poses with its geometry (internal)."""
+
+    shape: tuple[int, ...]  # batch shape to restore
+    position: FloatArray  # (N, 3)
+    euler: FloatArray  # (N, 3)
+    geometry: Any  # geometry.cable_geometry result, arrays (N, m, ...)
+    W: FloatArray  # (N, 6, m)
+    w_ext: FloatArray  # (N, 6)
+
+
+def _vector3(name: str, value: ArrayLike, unit: str) -> FloatArray:
+    arr = as_float_array(name, value, unit=unit)
+    require_shape(name, arr, (3,), what=f"{name} as x, y, z [{unit}]")
+    return arr
+
+
+def _prepare(
+    robot: Any,
+    com: ArrayLike | None,
+    position: ArrayLike | None,
+    euler: ArrayLike,
+    mass: ArrayLike | None,
+    applied: ArrayLike | None,
+) -> _Poses:
+    """Validate a batch of poses, flatten it to (N, ...) and compute its geometry."""
+    if (com is None) == (position is None):
+        raise ValueError(
+            "give exactly one of com (centre of mass [m]) or position (platform origin [m]), "
+            f"got {'both' if com is not None else 'neither'}"
+        )
+    given, value = ("com", com) if com is not None else ("position", position)
+    assert value is not None
+    point = _vector3(given, value, "m")
+    angles = _vector3("euler", euler, "rad")
+    parts: dict[str, np.ndarray] = {given: point[..., 0], "euler": angles[..., 0]}
+    mass_arr = None
+    if mass is not None:
+        mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
+        parts["mass"] = mass_arr
+    applied_arr = None
+    if applied is not None:
+        applied_arr = as_float_array("applied", applied, unit="N, N m")
+        require_shape("applied", applied_arr, (6,), what="force [N] and moment [N m]")
+        parts["applied"] = applied_arr[..., 0]
+    try:
+        shape = np.broadcast_shapes(*(p.shape for p in parts.values()))
+    except ValueError as exc:
+        shapes = ", ".join(f"{k} batch {v.shape}" for k, v in parts.items())
+        raise ValueError(f"pose inputs do not broadcast together: {shapes}") from exc
+    n = int(np.prod(shape, dtype=np.int64))
+    point = np.broadcast_to(point, (*shape, 3)).reshape(n, 3)
+    angles = np.broadcast_to(angles, (*shape, 3)).reshape(n, 3)
+    if mass_arr is not None:
+        mass_arr = np.broadcast_to(mass_arr, shape).reshape(n)
+    if applied_arr is not None:
+        applied_arr = np.broadcast_to(applied_arr, (*shape, 6)).reshape(n, 6)
+    if com is not None:
+        origin = geometry.position_from_com(robot, point, angles)
+    else:
+        origin = point
+    g = geometry.cable_geometry(robot, origin, angles)
+    W = geometry.wrench_matrix(g)
+    w_ext = geometry.external_wrench(robot, angles, mass=mass_arr, applied=applied_arr)
+    w_ext = np.broadcast_to(w_ext, (n, 6))
+    return _Poses(tuple(shape), origin, angles, g, W, w_ext)
+
+
+# --------------------------------------------------------------------------------------------
+# The analyses, on flattened batches
+
+
+def _residual(
+    h: FloatArray, Rb: FloatArray, w_ext: FloatArray, H: FloatArray, V: FloatArray
+) -> FloatArray:
+    """Platform equilibrium residual (N, 6) for cable forces f_i = -(H_i h_i + V_i e_z)."""
+    forces = -(H[..., None] * h)
+    forces[..., 2] -= V
+    out = np.empty((H.shape[0], 6))
+    out[:, :3] = forces.sum(axis=1)
+    out[:, 3:] = np.cross(Rb, forces).sum(axis=1)
+    return out + w_ext
+
+
+def _reasons(n: int, res: Any, ok: np.ndarray, prefix: str) -> np.ndarray:
+    """Reason text per pose from a distribution result ("" where ``ok``)."""
+    reason = np.full(n, "", dtype=object)
+    for i in np.flatnonzero(~ok):
+        reason[i] = f"{prefix}: {res.message(int(i))}"
+    return reason
+
+
+def _massless(robot: Any, poses: _Poses, method: str) -> dict[str, Any]:
+    g = poses.geometry
+    lower, upper = robot.tension_min, robot.tension_max
+    res = distribution.distribute(poses.W, -poses.w_ext, lower, upper, method=method)
+    ok = np.asarray(res.success, dtype=bool)
+    t = np.where(ok[:, None], res.tensions, np.nan)
+    H = t * g.x_b / g.L
+    V = t * g.z_b / g.L
+    n = H.shape[0]
+    status = np.where(ok, STATUS_OK, STATUS_DISTRIBUTION_FAILED)
+    return dict(
+        analysis="massless",
+        bounds="tension",
+        H=H,
+        V=V,
+        tension_B=t,
+        tension_A=t.copy(),
+        bounded=t,
+        lower=lower,
+        upper=upper,
+        success=ok,
+        status=status,
+        reason=_reasons(n, res, ok, "massless tension distribution failed"),
+        iterations=np.zeros(n, dtype=int),
+    )
+
+
+def _tension_b_bounds(a: FloatArray, c: FloatArray, tension: FloatArray) -> FloatArray:
+    """Largest H >= 0 with sqrt(H^2 + (a H + c)^2) = tension (the rising branch)."""
+    k = 1.0 + a * a
+    disc = np.maximum(k * tension**2 - c * c, 0.0)
+    return np.maximum((-a * c + np.sqrt(disc)) / k, 0.0)
+
+
+def _simplified(robot: Any, poses: _Poses, method: str, bounds: str) -> dict[str, Any]:
+    g = poses.geometry
+    x_b, z_b, L = g.x_b, g.z_b, g.L
+    n = x_b.shape[0]
+    vertical = (x_b < _X_B_MIN).any(axis=1)
+    safe_x = np.where(x_b < _X_B_MIN, 1.0, x_b)
+    ratio = L / safe_x
+    A = poses.W * ratio[:, None, :]
+    half = 0.5 * robot.w * L  # w_i L_i / 2 [N], (N, m)
+    rhs = -poses.w_ext.copy()
+    rhs[:, 2] += half.sum(axis=1)
+    rhs[:, 3] += (half * g.Rb[..., 1]).sum(axis=1)  # Rb x e_z = (Rb_y, -Rb_x, 0)
+    rhs[:, 4] -= (half * g.Rb[..., 0]).sum(axis=1)
+    slope = z_b / safe_x
+    if bounds == "H":
+        lower, upper = robot.tension_min, robot.tension_max
+    else:
+        lower = _tension_b_bounds(slope, half, np.broadcast_to(robot.tension_min, slope.shape))
+        upper = _tension_b_bounds(slope, half, np.broadcast_to(robot.tension_max, slope.shape))
+    res = distribution.distribute(A, rhs, lower, upper, method=method)
+    ok = np.asarray(res.success, dtype=bool) & ~vertical
+    H = np.where(ok[:, None], res.tensions, np.nan)
+    V = H * slope + half
+    tension_B = np.hypot(H, V)
+    tension_A = np.hypot(H, V - 2.0 * half)
+    status = np.where(ok, STATUS_OK, STATUS_DISTRIBUTION_FAILED)
+    reason = _reasons(
+        n, res, np.asarray(res.success, dtype=bool), "simplified tension distribution failed"
+    )
+    status[vertical] = STATUS_VERTICAL_CABLE
+    reason[vertical] = (
+        "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
+    )
+    return dict(
+        analysis="simplified",
+        bounds=bounds,
+        H=H,
+        V=V,
+        tension_B=tension_B,
+        tension_A=tension_A,
+        bounded=H if bounds == "H" else tension_B,
+        lower=robot.tension_min,
+        upper=robot.tension_max,
+        success=ok,
+        status=status,
+        reason=reason,
+        iterations=np.zeros(n, dtype=int),
+        _A=A,
+    )
+
+
+def elastic_catenary_dV_dH(
+    H: ArrayLike, V: ArrayLike, L0: ArrayLike, *, EA: ArrayLike, w: ArrayLike
+) -> FloatArray:
+    """Derivative dV/dH of the elastic-catenary inverse at a fixed cable span.
+
+    From the implicit derivatives of Irvine's equations for (x_b, z_b) in (H, V, L0): holding
+    x_b and z_b fixed, ``[x_V x_L0; z_V z_L0] [dV; dL0] = -[x_H; z_H] dH``.
+
+    Parameters
+    ----------
+    H : array_like
+        Horizontal tension component [N], > 0.
+    V : array_like
+        Vertical tension component at B [N].
+    L0 : array_like
+        Unstrained length [m].
+    EA : array_like
+        Axial stiffness [N].
+    w : array_like
+        Weight per unit unstrained length [N/m], > 0.
+
+    Returns
+    -------
+    ndarray
+        dV/dH [-], broadcast shape of the inputs.
+    """
+    H, V, L0, EA, w = (np.asarray(v, dtype=np.float64) for v in (H, V, L0, EA, w))
+    a = V / H
+    b = (V - w * L0) / H
+    sa = np.sqrt(1.0 + a * a)
+    sb = np.sqrt(1.0 + b * b)
+    # x_H, x_V, x_L0 and z_H, z_V, z_L0: partials of the span and height of B.
+    x_H = L0 / EA + (np.arcsinh(a) - np.arcsinh(b) - a / sa + b / sb) / w
+    x_V = (1.0 / sa - 1.0 / sb) / w
+    x_L = H / EA + 1.0 / sb
+    z_H = x_V
+    z_V = (a / sa - b / sb) / w + L0 / EA
+    z_L = b / sb + (V - w * L0) / EA
+    det = x_V * z_L - x_L * z_V
+    return -(z_L * x_H - x_L * z_H) / det
+
+
+def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dict[str, Any]:
+    g = poses.geometry
+    x_b, z_b = g.x_b, g.z_b
+    n, m = x_b.shape
+    model = cables.model("elastic-catenary")
+    EA, w = robot.EA, robot.w
+    ok0 = start["success"]
+    H = np.where(ok0[:, None], start["H"], np.nan)
+    # Row space of the simplified matrix: H = H_s + Q d keeps the null-space coordinates.
+    _, _, Vt = np.linalg.svd(start["_A"][ok0])
+    Q = np.full((n, m, 6), np.nan)
+    Q[ok0] = np.swapaxes(Vt[:, :6, :], 1, 2)
+    V = np.full((n, m), np.nan)
+    L0 = np.full((n, m), np.nan)
+    converged = np.zeros(n, dtype=bool)
+    inverse_failed = np.zeros(n, dtype=bool)
+    iterations = np.zeros(n, dtype=int)
+    residual = np.full(n, np.nan)
+    scale = np.maximum(np.linalg.norm(poses.w_ext[:, :3], axis=1), 1.0)
+    active = np.flatnonzero(ok0)
+    for it in range(_EXACT_MAX_ITER + 1):
+        if active.size == 0:
+            break
+        Ha = H[active]
+        r = model.inverse(x_b[active], z_b[active], Ha, EA=EA, w=w)
+        Va, L0a = np.asarray(r.V), np.asarray(r.L0)
+        solved = np.asarray(r.converged, dtype=bool).all(axis=1)
+        if not solved.all():
+            # a cable's inverse failed: that pose leaves the iteration unconverged
+            inverse_failed[active[~solved]] = True
+            active, Ha, Va, L0a = active[solved], Ha[solved], Va[solved], L0a[solved]
+        V[active], L0[active] = Va, L0a
+        F = _residual(g.h[active], g.Rb[active], poses.w_ext[active], Ha, Va)
+        norm = np.linalg.norm(F, axis=1)
+        residual[active] = norm
+        done = norm <= _EXACT_RTOL * scale[active]
+        converged[active[done]] = True
+        iterations[active] = it
+        keep = ~done
+        if it == _EXACT_MAX_ITER or not keep.any():
+            break
+        active, F = active[keep], F[keep]
+        Ha, Va, L0a = Ha[keep], Va[keep], L0a[keep]
+        dV = elastic_catenary_dV_dH(Ha, Va, L0a, EA=EA, w=w)
+        # d f_i / d H_i = -(h_i + dV/dH e_z); moment rows Rb_i x that.
+        col = -g.h[active].copy()
+        col[..., 2] -= dV
+        J = np.empty((active.size, 6, m))
+        J[:, :3, :] = np.swapaxes(col, 1, 2)
+        J[:, 3:, :] = np.swapaxes(np.cross(g.Rb[active], col), 1, 2)
+        Qa = Q[active]
+        step = np.linalg.solve(J @ Qa, -F[..., None])
+        dH = (Qa @ step)[..., 0]
+        # Keep H > 0: shorten the step where it would make a cable slack.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            frac = np.where(dH < 0, -0.5 * Ha / dH, np.inf).min(axis=1)
+        H[active] = Ha + np.minimum(frac, 1.0)[:, None] * dH
+    tension_B = np.hypot(H, V)
+    tension_A = np.hypot(H, V - w * L0)
+    bounded = H if bounds == "H" else tension_B
+    lower, upper = robot.tension_min, robot.tension_max
+    slack = _BOUND_RTOL * upper
+    inside = ((bounded >= lower - slack) & (bounded <= upper + slack)).all(axis=1)
+    feasible = converged & inside
+    status = np.where(feasible, STATUS_OK, STATUS_BOUND_VIOLATED)
+    reason = np.full(n, "", dtype=object)
+    for i in np.flatnonzero(converged & ~inside):
+        j = int(np.argmax(np.maximum(lower - bounded[i], bounded[i] - upper)))
+        reason[i] = (
+            f"the exact forces violate the bounds: {bounds} of cable {j} is "
+            f"{bounded[i, j]:.6g} N, allowed [{lower[j]:.6g}, {upper[j]:.6g}] N"
+        )
+    for i in np.flatnonzero(ok0 & ~converged):
+        status[i] = STATUS_NOT_CONVERGED
+        reason[i] = (
+            "the elastic-catenary inverse of a cable did not converge"
+            if inverse_failed[i]
+            else f"Newton on the exact equilibrium did not converge in {_EXACT_MAX_ITER} "
+            f"iterations (residual {residual[i]:.3g} N)"
+        )
+    for i in np.flatnonzero(~ok0):
+        status[i] = STATUS_NO_START
+        reason[i] = f"no simplified solution to start from ({start['reason'][i]})"
+    bad = ~converged
+    for arr in (H, V, tension_B, tension_A):
+        arr[bad] = np.nan
+    residual[bad & ~ok0] = np.nan
+    return dict(
+        analysis="exact",
+        bounds=bounds,
+        H=H,
+        V=V,
+        tension_B=tension_B,
+        tension_A=tension_A,
+        bounded=H if bounds == "H" else tension_B,
+        lower=lower,
+        upper=upper,
+        success=converged,
+        feasible=feasible,
+        status=status,
+        reason=reason,
+        iterations=iterations,
+        residual=residual,
+        _L0=L0,
+    )
+
+
+def _solve(robot: Any, poses: _Poses, analysis: str, method: str, bounds: str) -> dict[str, Any]:
+    """Run one analysis on a flattened batch; returns the fields of StaticsResult (flat)."""
+    if analysis == "massless":
+        out = _massless(robot, poses, method)
+    else:
+        out = _simplified(robot, poses, method, bounds)
+        if analysis == "exact":
+            out = _exact(robot, poses, out, bounds)
+    if "feasible" not in out:
+        out["feasible"] = out["success"]
+    if "residual" not in out:
+        # Both linear analyses write f_i = -(H_i h_i + V_i e_z) with their own V.
+        g = poses.geometry
+        F = _residual(g.h, g.Rb, poses.w_ext, out["H"], out["V"])
+        out["residual"] = np.linalg.norm(F, axis=1)
+    out["method"] = method
+    return out
+
+
+def _finish(poses: _Poses, out: dict[str, Any]) -> StaticsResult:
+    """Reshape flat fields to the batch shape and freeze them in a StaticsResult."""
+    shape = poses.shape
+    g = poses.geometry
+    m = g.x_b.shape[-1]
+
+    def per_cable(a: np.ndarray) -> np.ndarray:
+        return np.asarray(a).reshape(*shape, m)
+
+    def per_pose(a: np.ndarray) -> np.ndarray:
+        return np.asarray(a).reshape(shape)
+
+    return StaticsResult(
+        analysis=out["analysis"],
+        method=out["method"],
+        bounds=out["bounds"],
+        H=per_cable(out["H"]),
+        V=per_cable(out["V"]),
+        tension_B=per_cable(out["tension_B"]),
+        tension_A=per_cable(out["tension_A"]),
+        bounded=per_cable(out["bounded"]),
+        lower=np.asarray(out["lower"], dtype=np.float64),
+        upper=np.asarray(out["upper"], dtype=np.float64),
+        success=per_pose(out["success"]),
+        feasible=per_pose(out["feasible"]),
+        status=per_pose(out["status"]),
+        reason=per_pose(out["reason"].astype(str)),
+        iterations=per_pose(out["iterations"]),
+        residual=per_pose(out["residual"]),
+        position=poses.position.reshape(*shape, 3),
+        euler=poses.euler.reshape(*shape, 3),
+        x_b=per_cable(g.x_b),
+        z_b=per_cable(g.z_b),
+        L=per_cable(g.L),
+    )
+
+
+def tension_distribution(
+    robot: Any,
+    *,
+    com: ArrayLike | None = None,
+    position: ArrayLike | None = None,
+    euler: ArrayLike = (0.0, 0.0, 0.0),
+    mass: ArrayLike | None = None,
+    analysis: str = "simplified",
+    method: str = "polygon",
+    applied: ArrayLike | None = None,
+    bounds: str = "H",
+) -> StaticsResult:
+    """Cable forces that hold the platform at a batch of poses.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (``cablesag.load_robot``).
+    com : array_like, shape (..., 3), optional
+        Centre of mass of the platform in the world frame [m].  Give ``com`` or ``position``.
+    position : array_like, shape (..., 3), optional
+        Platform frame's origin in the world frame [m].
+    euler : array_like, shape (..., 3)
+        Intrinsic X-Y-Z Euler angles of the platform [rad].
+    mass : array_like, shape (...), optional
+        Total moving mass at the platform's centre of mass [kg]; None: the robot's own.
+    analysis : {"simplified", "massless", "exact"}
+        Static analysis (see the module text).
+    method : {"polygon", "closed-form", "improved-closed-form", "qp"}
+        Tension distribution method (``cablesag.statics.distribution``).
+    applied : array_like, shape (..., 6), optional
+        Wrench applied to the platform besides gravity: force [N] and moment about the
+        platform origin [N m], world frame.
+    bounds : {"H", "tension_B"}
+        Quantity bounded by the robot's tension limits in the simplified and exact analyses:
+        the horizontal component (eq. 24) or the tension at B.  The massless analysis bounds
+        the tension.
+
+    Returns
+    -------
+    StaticsResult
+        Forces per cable (shape (..., m)) and per-pose flags (shape (...)).
+
+    Examples
+    --------
+    >>> import cablesag
+    >>> robot = cablesag.load_robot("cogiro")
+    >>> r = cablesag.tension_distribution(robot, com=(0.0, 0.0, 1.0), mass=210.0)
+    >>> bool(r.feasible), r.H.shape
+    (True, (8,))
+    """
+    check_choice("analysis", analysis, ANALYSES)
+    check_choice("method", method, METHODS)
+    check_choice("bounds", bounds, BOUNDS)
+    poses = _prepare(robot, com, position, euler, mass, applied)
+    return _finish(poses, _solve(robot, poses, analysis, method, bounds))
