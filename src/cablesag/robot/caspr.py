@@ -269,9 +269,9 @@ def load_caspr(
     if missing:
         raise ValueError(
             f"{cables.name}: CASPR cables are ideal (no stiffness, no weight), so pass "
-            f"{' and '.join(f'{k}=' for k in missing)} to load_robot: EA [N] and w [N/m], each a "
-            f"number or {m} values, one per cable (e.g. EA=287178.5, w=0.62784 for CoGiRo's "
-            f"4 mm steel cables)"
+            f"{' and '.join(f'{k}=' for k in missing)} to load_robot (--EA and --w on the "
+            f"command line): EA [N] and w [N/m], each a number or {m} values, one per cable "
+            f"(e.g. EA=287178.5, w=0.62784 for CoGiRo's 4 mm steel cables)"
         )
     stem = bodies.name[: -len("_bodies.xml")]
     try:
