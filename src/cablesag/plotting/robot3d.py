@@ -216,7 +216,12 @@ def plot_robot(
         draw_robot(ax, robot, position=p, euler=e, profiles=profiles)
         ax.view_init(elev=view[0], azim=view[1])
         fig.legend(
-            *ax.get_legend_handles_labels(), loc="lower center", ncols=3, fontsize=8, frameon=False
+            *ax.get_legend_handles_labels(),
+            loc="lower center",
+            bbox_to_anchor=(0.5, 0.08),
+            ncols=3,
+            fontsize=8,
+            frameon=False,
         )
         if title is None:
             deg = np.rad2deg(e)
