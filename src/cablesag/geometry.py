@@ -300,13 +300,15 @@ def cable_geometry(
     require_shape("position", p, (3,), what="platform origin (x, y, z)")
     R = _rotation(euler, rotation)
     batch = np.broadcast_shapes(p.shape[:-1], R.shape[:-2])
-    p = np.broadcast_to(p, (*batch, 3))
-    R = np.broadcast_to(R, (*batch, 3, 3))
-    Rb = np.einsum("...jk,ik->...ij", R, robot.attachments)
-    B = p[..., None, :] + Rb
+    m = robot.m
+    # R b_i over the orientations' own batch only (one product for a fixed orientation), then
+    # broadcast: workspace grids of 1e6 poses spend their time allocating large arrays.
+    Rb_own = robot.attachments @ np.swapaxes(R, -1, -2)
+    B = Rb_own + p[..., None, :]
+    B = np.broadcast_to(B, (*batch, m, 3)) if B.shape != (*batch, m, 3) else B
     AB = B - robot.anchors
     x_b = np.hypot(AB[..., 0], AB[..., 1])
-    z_b = AB[..., 2]
+    z_b = AB[..., 2].copy()
     L = np.hypot(x_b, z_b)
     if not np.all(L > 0):
         index = tuple(int(i) for i in np.argwhere(~(L > 0))[0])
@@ -317,14 +319,24 @@ def cable_geometry(
             f"[m], where the cable direction is undefined"
             + (f" (pose index {index[:-1]})" if index[:-1] else "")
         )
-    u = -AB / L[..., None]
-    vertical = x_b == 0
-    safe = np.where(vertical, 1.0, x_b)
     h = np.zeros_like(AB)
-    h[..., 0] = np.where(vertical, 1.0, AB[..., 0] / safe)
-    h[..., 1] = np.where(vertical, 0.0, AB[..., 1] / safe)
+    vertical = x_b == 0
+    np.divide(AB[..., 0], x_b, out=h[..., 0], where=~vertical)
+    np.divide(AB[..., 1], x_b, out=h[..., 1], where=~vertical)
+    h[..., 0][vertical] = 1.0
+    u = AB  # reuse the buffer: u = (A - B) / L
+    np.divide(u, -L[..., None], out=u)
     return CableGeometry(
-        R=R, position=p, A=robot.anchors, B=B, Rb=Rb, L=L, u=u, h=h, x_b=x_b, z_b=z_b
+        R=np.broadcast_to(R, (*batch, 3, 3)),
+        position=np.broadcast_to(p, (*batch, 3)),
+        A=robot.anchors,
+        B=B,
+        Rb=np.broadcast_to(Rb_own, (*batch, m, 3)),
+        L=L,
+        u=u,
+        h=h,
+        x_b=x_b,
+        z_b=z_b,
     )
 
 
@@ -341,9 +353,14 @@ def wrench_matrix(geometry: CableGeometry) -> FloatArray:
     ndarray, shape (..., 6, m)
         W [-, m]: W @ tau is the wrench of cable tensions tau [N] on the platform.
     """
-    u = geometry.u
-    moment = np.cross(geometry.Rb, u)
-    return np.concatenate([np.swapaxes(u, -1, -2), np.swapaxes(moment, -1, -2)], axis=-2)
+    u, r = geometry.u, geometry.Rb
+    out = np.empty((*u.shape[:-2], 6, u.shape[-2]))
+    out[..., :3, :] = np.swapaxes(u, -1, -2)
+    # Components of r x u, written in place (np.cross allocates several full-size arrays).
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        np.multiply(r[..., i], u[..., j], out=out[..., 3 + k, :])
+        out[..., 3 + k, :] -= r[..., j] * u[..., i]
+    return out
 
 
 def external_wrench(
