@@ -266,3 +266,22 @@ def test_bad_input_names_the_argument(robot):
         inverse_kinematics(robot, com=(0, 0, 1), nu_warn=-1.0)
     with pytest.raises(ValueError, match=r"applied must have shape \(\.\.\., 6\)"):
         inverse_kinematics(robot, com=(0, 0, 1), applied=(0.0, 0.0, 1.0))
+
+
+def test_a_model_inverse_that_fails_is_flagged(robot, monkeypatch):
+    from cablesag.kinematics import inverse
+
+    real = cables.model("catenary")
+
+    class Failing:
+        def inverse(self, x_b, z_b, H, *, EA, w):
+            r = real.inverse(x_b, z_b, H, EA=EA, w=w)
+            converged = np.ones(np.shape(r.L0), dtype=bool)
+            converged[1, 3] = False  # cable 3 of the second pose
+            return type(r)(r.L0, r.V, r.H, r.tension_A, r.tension_B, converged, r.iterations)
+
+    monkeypatch.setattr(inverse.cables, "model", lambda name: Failing())
+    ik = inverse_kinematics(robot, com=TABLE_I[:3], mass=MASS, model="catenary")
+    np.testing.assert_array_equal(ik.feasible, [True, False, True])
+    assert ik.reason[1] == "the catenary inverse did not converge"
+    assert np.all(np.isnan(ik.L0[1])) and np.all(np.isfinite(ik.L0[[0, 2]]))

@@ -223,3 +223,14 @@ def test_bad_input_names_the_argument(robot):
         tension_distribution(robot, com=(0, np.nan, 1))
     with pytest.raises(ValueError, match=r"do not broadcast"):
         tension_distribution(robot, com=np.tile([0.0, 0.0, 1.0], (3, 1)), euler=np.zeros((2, 3)))
+
+
+def test_exact_reports_non_convergence(robot, monkeypatch):
+    from cablesag.statics import analysis
+
+    monkeypatch.setattr(analysis, "_EXACT_MAX_ITER", 0)
+    r = tension_distribution(robot, com=(0.0, 0.0, 1.0), mass=MASS, analysis="exact")
+    assert not r.success and not r.feasible
+    assert r.status == analysis.STATUS_NOT_CONVERGED
+    assert "did not converge in 0 iterations" in str(r.reason)
+    assert np.all(np.isnan(r.H)) and r.residual > 0

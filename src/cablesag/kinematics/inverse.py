@@ -187,41 +187,43 @@ def _feeding_analysis(model: str, analysis: str) -> str:
 def _model_result(
     robot: Any,
     name: str,
+    g: Any,
     flat: dict[str, Any],
     statics: StaticsResult,
     shape: tuple[int, ...],
 ) -> InverseKinematicsResult:
     """Apply one cable model's inverse to the H of a flat statics result."""
-    x_b, z_b, H = flat["x_b"], flat["z_b"], flat["H"]
+    x_b, z_b, H = g.x_b, g.z_b, flat["H"]
     ok = np.asarray(flat["feasible"], dtype=bool)
     n, m = H.shape
-    L0 = np.full((n, m), np.nan)
-    V = np.full((n, m), np.nan)
-    tA = np.full((n, m), np.nan)
-    tB = np.full((n, m), np.nan)
     converged = np.ones(n, dtype=bool)
-    if ok.any():
-        every = bool(ok.all())
-        sel = slice(None) if every else ok
-        r = cables.model(name).inverse(x_b[sel], z_b[sel], H[sel], EA=robot.EA, w=robot.w)
-        parts = (r.L0, r.V, r.tension_A, r.tension_B)
-        if every:
-            L0, V, tA, tB = (np.asarray(a, dtype=np.float64) for a in parts)
-        else:
-            L0[sel], V[sel], tA[sel], tB[sel] = parts
+    inverse = cables.model(name).inverse
+    if ok.all():
+        r = inverse(x_b, z_b, H, EA=robot.EA, w=robot.w)
+        L0, V, tA, tB = (
+            np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
+        )
         conv = np.asarray(r.converged, dtype=bool)
         if not conv.all():
-            converged[sel] = conv.all(axis=-1)
+            converged = conv.all(axis=-1)
+    else:
+        L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
+        if ok.any():
+            r = inverse(x_b[ok], z_b[ok], H[ok], EA=robot.EA, w=robot.w)
+            L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
+            converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
     feasible = statics.feasible
     reason = statics.reason
     if not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged
+        L0, V, tA, tB = (np.array(a) for a in (L0, V, tA, tB))
         for arr in (L0, V, tA, tB):
             arr[bad] = np.nan
         feasible = feasible & ~bad.reshape(shape)
-        reason = reason.copy()
-        reason.reshape(-1)[bad] = f"the {name} inverse did not converge"
+        text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
+        text[bad] = f"the {name} inverse did not converge"
+        reason = text.astype(str).reshape(shape)
     nu = robot.w * x_b / H
     eta = np.maximum(tA, tB) / robot.EA
     nu_max = nu.max(axis=1)
@@ -250,6 +252,10 @@ def _model_result(
 
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
     """One CableModelValidityWarning naming the models and how far they went."""
+    if not any(
+        (r.nu_max > nu_warn).any() or (r.eta_max > eta_warn).any() for r in results.values()
+    ):
+        return  # NaN (infeasible poses) compares False
     lines = []
     for name, r in results.items():
         nu_max = np.nanmax(r.nu_max, initial=0.0)
@@ -354,17 +360,14 @@ def inverse_kinematics(
     wanted = names if model == "all" else (model,)
     poses = _analysis._prepare(robot, com, position, euler, mass, applied)
     g = poses.geometry
-    flats: dict[str, dict[str, Any]] = {}
-    finished: dict[str, StaticsResult] = {}
-    results: dict[str, InverseKinematicsResult] = {}
-    for name in wanted:
-        feed = _feeding_analysis(name, analysis)
-        if feed not in flats:
-            flat = _analysis._solve(robot, poses, feed, method, bounds)
-            flat["x_b"], flat["z_b"] = g.x_b, g.z_b
-            flats[feed] = flat
-            finished[feed] = _analysis._finish(poses, flat)
-        results[name] = _model_result(robot, name, flats[feed], finished[feed], poses.shape)
+    feeds = {name: _feeding_analysis(name, analysis) for name in wanted}
+    needed = tuple(a for a in _analysis.ANALYSES if a in feeds.values())
+    flats = _analysis._solve(robot, poses, needed, method, bounds)
+    finished = {a: _analysis._finish(poses, flat) for a, flat in flats.items()}
+    results = {
+        name: _model_result(robot, name, g, flats[feeds[name]], finished[feeds[name]], poses.shape)
+        for name in wanted
+    }
     _warn(results, nu_warn, eta_warn)
     if model == "all":
         return InverseKinematicsSet(results)

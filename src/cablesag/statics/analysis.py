@@ -217,6 +217,15 @@ def _prepare(
 # The analyses, on flattened batches
 
 
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a x b on the last axis (np.cross costs tens of microseconds on small arrays)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def _residual(
     h: FloatArray, Rb: FloatArray, w_ext: FloatArray, H: FloatArray, V: FloatArray
 ) -> FloatArray:
@@ -225,11 +234,53 @@ def _residual(
     forces[..., 2] -= V
     out = np.empty((H.shape[0], 6))
     out[:, :3] = forces.sum(axis=1)
-    out[:, 3:] = np.cross(Rb, forces).sum(axis=1)
+    out[:, 3:] = _cross(Rb, forces).sum(axis=1)
     return out + w_ext
 
 
-def _reasons(n: int, res: Any, ok: np.ndarray, prefix: str) -> np.ndarray:
+@dataclass(frozen=True)
+class _System:
+    """One linear tension distribution problem A t = rhs, lower <= t <= upper (flat batch)."""
+
+    A: FloatArray  # (N, 6, m)
+    rhs: FloatArray  # (N, 6)
+    lower: FloatArray  # (m,) or (N, m)
+    upper: FloatArray
+
+
+@dataclass(frozen=True)
+class _Solved:
+    """The part of a distribution result that belongs to one system of a stacked call."""
+
+    tensions: FloatArray
+    success: np.ndarray
+    result: Any
+    offset: int
+
+    def message(self, i: int) -> str:
+        return str(self.result.message(self.offset + i))
+
+
+def _distribute(systems: list[_System], method: str) -> list[_Solved]:
+    """Solve several systems of the same batch in one call (the call has a fixed cost)."""
+    if len(systems) == 1:
+        s = systems[0]
+        res = distribution.distribute(s.A, s.rhs, s.lower, s.upper, method=method)
+        return [_Solved(res.tensions, np.asarray(res.success, dtype=bool), res, 0)]
+    n, m = systems[0].A.shape[0], systems[0].A.shape[-1]
+    A = np.concatenate([s.A for s in systems])
+    rhs = np.concatenate([s.rhs for s in systems])
+    lower = np.concatenate([np.broadcast_to(s.lower, (n, m)) for s in systems])
+    upper = np.concatenate([np.broadcast_to(s.upper, (n, m)) for s in systems])
+    res = distribution.distribute(A, rhs, lower, upper, method=method)
+    ok = np.asarray(res.success, dtype=bool)
+    return [
+        _Solved(res.tensions[k * n : (k + 1) * n], ok[k * n : (k + 1) * n], res, k * n)
+        for k in range(len(systems))
+    ]
+
+
+def _reasons(n: int, res: _Solved, ok: np.ndarray, prefix: str) -> np.ndarray:
     """Reason text per pose from a distribution result ("" where ``ok``)."""
     reason = np.full(n, "", dtype=object)
     for i in np.flatnonzero(~ok):
@@ -237,11 +288,13 @@ def _reasons(n: int, res: Any, ok: np.ndarray, prefix: str) -> np.ndarray:
     return reason
 
 
-def _massless(robot: Any, poses: _Poses, method: str) -> dict[str, Any]:
+def _massless_system(robot: Any, poses: _Poses) -> _System:
+    return _System(poses.W, -poses.w_ext, robot.tension_min, robot.tension_max)
+
+
+def _massless(robot: Any, poses: _Poses, res: _Solved) -> dict[str, Any]:
     g = poses.geometry
-    lower, upper = robot.tension_min, robot.tension_max
-    res = distribution.distribute(poses.W, -poses.w_ext, lower, upper, method=method)
-    ok = np.asarray(res.success, dtype=bool)
+    ok = res.success
     t = np.where(ok[:, None], res.tensions, np.nan)
     H = t * g.x_b / g.L
     V = t * g.z_b / g.L
@@ -255,8 +308,8 @@ def _massless(robot: Any, poses: _Poses, method: str) -> dict[str, Any]:
         tension_B=t,
         tension_A=t.copy(),
         bounded=t,
-        lower=lower,
-        upper=upper,
+        lower=robot.tension_min,
+        upper=robot.tension_max,
         success=ok,
         status=status,
         reason=_reasons(n, res, ok, "massless tension distribution failed"),
@@ -271,16 +324,14 @@ def _tension_b_bounds(a: FloatArray, c: FloatArray, tension: FloatArray) -> Floa
     return np.maximum((-a * c + np.sqrt(disc)) / k, 0.0)
 
 
-def _simplified(robot: Any, poses: _Poses, method: str, bounds: str) -> dict[str, Any]:
+def _simplified_system(robot: Any, poses: _Poses, bounds: str) -> tuple[_System, dict[str, Any]]:
     g = poses.geometry
     x_b, z_b, L = g.x_b, g.z_b, g.L
-    n = x_b.shape[0]
     vertical = (x_b < _X_B_MIN).any(axis=1)
     safe_x = np.where(x_b < _X_B_MIN, 1.0, x_b)
-    ratio = L / safe_x
-    A = poses.W * ratio[:, None, :]
+    A = poses.W * (L / safe_x)[:, None, :]
     half = 0.5 * robot.w * L  # w_i L_i / 2 [N], (N, m)
-    rhs = -poses.w_ext.copy()
+    rhs = -poses.w_ext
     rhs[:, 2] += half.sum(axis=1)
     rhs[:, 3] += (half * g.Rb[..., 1]).sum(axis=1)  # Rb x e_z = (Rb_y, -Rb_x, 0)
     rhs[:, 4] -= (half * g.Rb[..., 0]).sum(axis=1)
@@ -290,20 +341,25 @@ def _simplified(robot: Any, poses: _Poses, method: str, bounds: str) -> dict[str
     else:
         lower = _tension_b_bounds(slope, half, np.broadcast_to(robot.tension_min, slope.shape))
         upper = _tension_b_bounds(slope, half, np.broadcast_to(robot.tension_max, slope.shape))
-    res = distribution.distribute(A, rhs, lower, upper, method=method)
-    ok = np.asarray(res.success, dtype=bool) & ~vertical
+    extra = dict(vertical=vertical, slope=slope, half=half, A=A)
+    return _System(A, rhs, lower, upper), extra
+
+
+def _simplified(robot: Any, bounds: str, res: _Solved, extra: dict[str, Any]) -> dict[str, Any]:
+    vertical, slope, half = extra["vertical"], extra["slope"], extra["half"]
+    n = slope.shape[0]
+    ok = res.success & ~vertical
     H = np.where(ok[:, None], res.tensions, np.nan)
     V = H * slope + half
     tension_B = np.hypot(H, V)
     tension_A = np.hypot(H, V - 2.0 * half)
     status = np.where(ok, STATUS_OK, STATUS_DISTRIBUTION_FAILED)
-    reason = _reasons(
-        n, res, np.asarray(res.success, dtype=bool), "simplified tension distribution failed"
-    )
-    status[vertical] = STATUS_VERTICAL_CABLE
-    reason[vertical] = (
-        "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
-    )
+    reason = _reasons(n, res, res.success, "simplified tension distribution failed")
+    if vertical.any():
+        status[vertical] = STATUS_VERTICAL_CABLE
+        reason[vertical] = (
+            "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
+        )
     return dict(
         analysis="simplified",
         bounds=bounds,
@@ -318,7 +374,7 @@ def _simplified(robot: Any, poses: _Poses, method: str, bounds: str) -> dict[str
         status=status,
         reason=reason,
         iterations=np.zeros(n, dtype=int),
-        _A=A,
+        _A=extra["A"],
     )
 
 
@@ -413,7 +469,7 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
         col[..., 2] -= dV
         J = np.empty((active.size, 6, m))
         J[:, :3, :] = np.swapaxes(col, 1, 2)
-        J[:, 3:, :] = np.swapaxes(np.cross(g.Rb[active], col), 1, 2)
+        J[:, 3:, :] = np.swapaxes(_cross(g.Rb[active], col), 1, 2)
         Qa = Q[active]
         step = np.linalg.solve(J @ Qa, -F[..., None])
         dH = (Qa @ step)[..., 0]
@@ -471,23 +527,40 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
     )
 
 
-def _solve(robot: Any, poses: _Poses, analysis: str, method: str, bounds: str) -> dict[str, Any]:
-    """Run one analysis on a flattened batch; returns the fields of StaticsResult (flat)."""
-    if analysis == "massless":
-        out = _massless(robot, poses, method)
-    else:
-        out = _simplified(robot, poses, method, bounds)
-        if analysis == "exact":
-            out = _exact(robot, poses, out, bounds)
-    if "feasible" not in out:
-        out["feasible"] = out["success"]
-    if "residual" not in out:
-        # Both linear analyses write f_i = -(H_i h_i + V_i e_z) with their own V.
-        g = poses.geometry
-        F = _residual(g.h, g.Rb, poses.w_ext, out["H"], out["V"])
-        out["residual"] = np.linalg.norm(F, axis=1)
-    out["method"] = method
-    return out
+def _solve(
+    robot: Any, poses: _Poses, analyses: tuple[str, ...], method: str, bounds: str
+) -> dict[str, dict[str, Any]]:
+    """Run analyses on a flattened batch; returns the fields of StaticsResult (flat) for each.
+
+    The massless and simplified distributions share one stacked call.
+    """
+    systems: list[_System] = []
+    keys: list[str] = []
+    extra: dict[str, Any] = {}
+    if "massless" in analyses:
+        systems.append(_massless_system(robot, poses))
+        keys.append("massless")
+    if "simplified" in analyses or "exact" in analyses:
+        system, extra = _simplified_system(robot, poses, bounds)
+        systems.append(system)
+        keys.append("simplified")
+    solved = dict(zip(keys, _distribute(systems, method), strict=True))
+    outs: dict[str, dict[str, Any]] = {}
+    if "massless" in solved:
+        outs["massless"] = _massless(robot, poses, solved["massless"])
+    if "simplified" in solved:
+        outs["simplified"] = _simplified(robot, bounds, solved["simplified"], extra)
+    if "exact" in analyses:
+        outs["exact"] = _exact(robot, poses, outs["simplified"], bounds)
+    g = poses.geometry
+    for out in outs.values():
+        out.setdefault("feasible", out["success"])
+        if "residual" not in out:
+            # Both linear analyses write f_i = -(H_i h_i + V_i e_z) with their own V.
+            F = _residual(g.h, g.Rb, poses.w_ext, out["H"], out["V"])
+            out["residual"] = np.sqrt(np.einsum("ij,ij->i", F, F))
+        out["method"] = method
+    return {a: outs[a] for a in analyses}
 
 
 def _finish(poses: _Poses, out: dict[str, Any]) -> StaticsResult:
@@ -582,4 +655,4 @@ def tension_distribution(
     check_choice("method", method, METHODS)
     check_choice("bounds", bounds, BOUNDS)
     poses = _prepare(robot, com, position, euler, mass, applied)
-    return _finish(poses, _solve(robot, poses, analysis, method, bounds))
+    return _finish(poses, _solve(robot, poses, (analysis,), method, bounds)[analysis])
