@@ -205,7 +205,7 @@ def _model_result(
         )
         conv = np.asarray(r.converged, dtype=bool)
         if not conv.all():
-            converged = conv.all(axis=-1)
+            converged = np.asarray(conv.all(axis=-1), dtype=bool)
     else:
         L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
         if ok.any():
