@@ -1,0 +1,457 @@
+"""Irvine's elastic catenary (eq. 1-3): the reference model, forward and inverse.
+
+Everything is written without cancellation and, where possible, without dividing by H, so that
+taut, light, stiff and vertical cables keep all their digits (see docs/cables.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from cablesag._validation import FloatArray
+from cablesag.cables._base import (
+    CONVERGED,
+    MAX_ITER,
+    CableModel,
+    ForwardResult,
+    InverseResult,
+    asinh_gap,
+    asinhc_m1,
+    shc,
+    solve_shc,
+)
+
+_EPS = np.finfo(np.float64).eps
+_CAT_SLACK = 0.1
+
+
+@dataclass(frozen=True)
+class IrvineEvaluation:
+    """End point of a cable for given end forces, and its compliance.
+
+    ``x``, ``z`` [m]: end point B; ``dx_dH``, ``dx_dV`` (= ``dz_dH``), ``dz_dV`` [m/N]: the
+    compliance matrix d(x, z)/d(H, V) at fixed L0; ``dx_dL0``, ``dz_dL0`` [-]: d(x, z)/d(L0) at
+    fixed (H, V); ``tension_A``, ``tension_B`` [N].
+    """
+
+    x: FloatArray
+    z: FloatArray
+    dx_dH: FloatArray
+    dx_dV: FloatArray
+    dz_dV: FloatArray
+    dx_dL0: FloatArray
+    dz_dL0: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+
+
+def irvine(H, V, L0, EA, w) -> IrvineEvaluation:
+    """Evaluate Irvine's equations and their derivatives (vectorised, stable forms).
+
+    Parameters
+    ----------
+    H : ndarray
+        Horizontal tension [N], >= 0 (H = 0 only for a cable that is straight or folded
+        vertically).
+    V : ndarray
+        Vertical tension at B along increasing arc length [N].
+    L0 : ndarray
+        Unstrained length [m], > 0.
+    EA : ndarray
+        Axial stiffness [N], > 0.
+    w : ndarray
+        Weight per unit unstrained length [N/m], >= 0.
+    """
+    H, V, L0, EA, w = np.broadcast_arrays(
+        *(np.asarray(a, dtype=np.float64) for a in (H, V, L0, EA, w))
+    )
+    wl = w * L0
+    b = V - wl  # vertical tension at A (along increasing arc length)
+    tb = np.hypot(H, V)
+    ta = np.hypot(H, b)
+    tsum = ta + tb
+    e_l = L0 / EA
+    same = V * b >= 0.0  # no low point strictly inside the cable
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # same sign: asinh(V/H) - asinh(b/H) = asinh(w L0 K), K = (V + b)/(V TA + b TB)
+        k = (V + b) / (V * ta + b * tb)
+        if not np.all(w):
+            k = np.where(w == 0.0, 1.0 / tb, k)
+        s1 = asinhc_m1(wl * k)
+        lk = L0 * k
+        g = lk * (1.0 + s1)
+        h2 = H * H
+        tab = ta * tb
+        # 1 - H^2/(TA TB) written as a sum of positive terms
+        q = (h2 * (V * V + b * b) + V * V * b * b) / ((tab + h2) * tab)
+        gp = lk * (s1 + q)  # G - P
+        p = lk * h2 / tab
+        opp = ~same
+        if opp.any():
+            # a low point inside: no cancellation there, and w L0 = V - b > 0
+            ho, wo = H[opp], w[opp]
+            a_b, a_a = V[opp] / ho, -b[opp] / ho
+            g[opp] = (np.arcsinh(a_b) + np.arcsinh(a_a)) / wo
+            gp[opp] = (asinh_gap(a_b) + asinh_gap(a_a)) / wo
+            p[opp] = (V[opp] / tb[opp] - b[opp] / ta[opp]) / wo
+        x = H * (e_l + g)
+        z = L0 * (V - 0.5 * wl) * (1.0 / EA + 2.0 / tsum)
+        dx_dv = -H * L0 * (V + b) / (tsum * tab)
+        dx_dh = e_l + gp
+        dz_dv = e_l + p
+        dx_dl = H * (1.0 / EA + 1.0 / ta)
+        dz_dl = b * (1.0 / EA + 1.0 / ta)
+        flat = H == 0.0
+        if flat.any():  # vertical cable: x = 0 exactly, and the limits of the terms in H
+            x = np.where(flat, 0.0, x)
+            dx_dv = np.where(flat, 0.0, dx_dv)
+            dx_dl = np.where(flat, 0.0, dx_dl)
+            z = np.where(tsum > 0, z, L0 * V / EA)
+    return IrvineEvaluation(
+        x=x,
+        z=z,
+        dx_dH=dx_dh,
+        dx_dV=dx_dv,
+        dz_dV=dz_dv,
+        dx_dL0=dx_dl,
+        dz_dL0=dz_dl,
+        tension_A=ta,
+        tension_B=tb,
+    )
+
+
+# ----- initial guesses -------------------------------------------------------------------
+
+
+def initial_guess(x_b, z_b, L0, EA, w) -> tuple[FloatArray, FloatArray]:
+    """(H, V) close to the elastic catenary's, for x_b > 0 and w > 0.
+
+    Two estimates: the shallow elastic parabola (stretch + sag length balance, a cubic in the
+    tension) for taut and slightly sagging cables, and the inextensible catenary of the
+    stretched length (eq. 15 inverted, a 1-D Newton on sinh(h)/h) for sagging ones.
+    """
+    chord = np.hypot(x_b, z_b)
+    # elastic parabola: L0 (1 + T/EA) = L + q^2 L^3 / (24 T^2), q the load across the chord
+    a = L0 / EA
+    c = chord - L0
+    q = w * (L0 / chord) * (x_b / chord)
+    d = q * q * chord**3 / 24.0
+    t_el = np.where(c > 0, c / np.where(c > 0, a, 1.0), 0.0)
+    t_sag = np.cbrt(d / a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_slack = np.sqrt(d / np.where(c < 0, -c, np.inf))
+    t = np.where(c > 0, np.maximum(t_el, t_sag), np.minimum(t_sag, t_slack))
+    t = np.maximum(t, 1e-300)
+    for _ in range(10):  # F(T) = a T - c - d/T^2 is increasing and concave
+        f = a * t - c - d / (t * t)
+        df = a + 2.0 * d / t**3
+        t = np.maximum(t - f / df, 0.25 * t)
+    h_par = t * x_b / chord
+    v_par = t * z_b / chord + 0.5 * w * L0
+
+    # sagging cables: inextensible catenary of the stretched length (two stretch estimates)
+    # the catenary guess where the stretched cable is clearly longer than its chord (steep,
+    # slightly slack cables are far from a parabola of uniform tension)
+    t_par = 0.5 * (np.hypot(h_par, v_par) + np.hypot(h_par, v_par - w * L0))
+    stretched = L0 * (1.0 + t_par / EA)
+    span_par = np.sqrt(np.maximum(stretched * stretched - z_b * z_b, 0.0))
+    r_par = (stretched - chord) * (stretched + chord) / (x_b * (span_par + x_b))
+    sag = np.flatnonzero(r_par > _CAT_SLACK)
+    if sag.size == 0:
+        return h_par, v_par
+    xs, zs, l0, ea, ws = x_b[sag], z_b[sag], L0[sag], EA[sag], w[sag]
+    h_cat, v_cat = h_par[sag], v_par[sag]
+    chord_s = chord[sag]
+    for _ in range(2):
+        t_mean = 0.5 * (np.hypot(h_cat, v_cat) + np.hypot(h_cat, v_cat - ws * l0))
+        length = l0 * (1.0 + np.minimum(t_mean / ea, 1.0))
+        span_len = np.sqrt(np.maximum(length * length - zs * zs, 0.0))
+        # r - 1 = (sqrt(l^2 - z^2) - x)/x without cancellation
+        r_m1 = (length - chord_s) * (length + chord_s) / (xs * (span_len + xs))
+        hh, _ = solve_shc(np.maximum(r_m1, 1e-12), iterations=6)
+        h_cat = ws * xs / (2.0 * hh)
+        v_cat = h_cat * np.sinh(np.arcsinh(zs / np.maximum(span_len, 1e-300)) + hh)
+    keep = r_m1 > 1e-6  # the catenary guess needs a length clearly longer than the chord
+    h_par[sag] = np.where(keep, h_cat, h_par[sag])
+    v_par[sag] = np.where(keep, v_cat, v_par[sag])
+    return h_par, v_par
+
+
+# ----- closed forms ----------------------------------------------------------------------
+
+
+def _vertical(z_b, L0, EA, w):
+    """x_b = 0: H = 0 and V of the straight (taut) or folded vertical cable, with stiffness."""
+    half = w * L0 * L0 / (2.0 * EA)
+    up = z_b >= L0 + half  # B above A, taut everywhere
+    down = z_b <= -(L0 + half)  # B below A, taut everywhere
+    folded = ~(up | down)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v_fold = np.where(
+            w > 0, 0.5 * w * L0 + z_b / (L0 / EA + 2.0 / np.where(w > 0, w, 1.0)), 0.0
+        )
+    V = np.where(up, 0.5 * w * L0 + EA * (z_b - L0) / L0, 0.0)
+    V = np.where(down, 0.5 * w * L0 + EA * (z_b + L0) / L0, V)
+    V = np.where(folded, v_fold, V)
+    b = V - w * L0
+    # lateral stiffness of a taut vertical cable: 1 / (L0/EA + G), G of irvine() at H = 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.where(w > 0, (V + b) / (V * np.abs(b) + b * np.abs(V)), 1.0 / np.abs(V))
+        dh_dx = np.where(folded, 0.0, 1.0 / (L0 / EA + L0 * k * (1.0 + asinhc_m1(w * L0 * k))))
+        dv_dz = np.where(
+            folded, np.where(w > 0, 1.0 / (L0 / EA + 2.0 / np.where(w > 0, w, 1.0)), 0.0), EA / L0
+        )
+    return np.zeros_like(V), V, dh_dx, dv_dz
+
+
+def straight_elastic(x_b, z_b, L0, EA):
+    """w = 0: a straight elastic cable (zero forces when slack), with stiffness."""
+    chord = np.hypot(x_b, z_b)
+    taut = chord > L0
+    T = np.where(taut, EA * (chord / L0 - 1.0), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cs = np.where(chord > 0, x_b / chord, 0.0)
+        sn = np.where(chord > 0, z_b / chord, 0.0)
+        kl = EA / L0  # along the chord
+        kt = np.where(chord > 0, T / chord, 0.0)  # across it
+    dh_dx = np.where(taut, kl * cs * cs + kt * sn * sn, 0.0)
+    dh_dz = np.where(taut, (kl - kt) * cs * sn, 0.0)
+    dv_dz = np.where(taut, kl * sn * sn + kt * cs * cs, 0.0)
+    return T * cs, T * sn, dh_dx, dh_dz, dv_dz
+
+
+# ----- the model -------------------------------------------------------------------------
+
+
+class ElasticCatenary(CableModel):
+    """Irvine's elastic catenary (eq. 1-3), the reference model.
+
+    Forward: Newton on (log H, V) with the analytic compliance, from the better of an elastic
+    parabola and an inextensible-catenary guess (or ``H0``/``V0``), iterating only on the
+    elements not yet converged. Vertical (x_b = 0) and weightless (w = 0) cables use closed
+    forms; a slack weightless cable has zero forces (converged).
+    """
+
+    name: ClassVar[str] = "elastic-catenary"
+
+    def _forward(self, x_b, z_b, L0, EA, w, guess, tol, max_iter) -> ForwardResult:
+        shape = x_b.shape
+        x_b, z_b, L0, EA, w = (a.reshape(-1) for a in (x_b, z_b, L0, EA, w))
+        n = x_b.size
+        H = np.zeros(n)
+        V = np.zeros(n)
+        k_hx = np.zeros(n)
+        k_hz = np.zeros(n)
+        k_vz = np.zeros(n)
+        k_vx = np.zeros(n)
+        iters = np.zeros(n, dtype=np.int64)
+        status = np.full(n, CONVERGED, dtype=np.int64)
+
+        vert = x_b == 0.0
+        light = (w == 0.0) & ~vert
+        if vert.any():
+            h, v, kx, kz = _vertical(z_b[vert], L0[vert], EA[vert], w[vert])
+            H[vert], V[vert], k_hx[vert], k_vz[vert] = h, v, kx, kz
+        if light.any():
+            h, v, kx, kxz, kz = straight_elastic(x_b[light], z_b[light], L0[light], EA[light])
+            H[light], V[light] = h, v
+            k_hx[light], k_hz[light], k_vx[light], k_vz[light] = kx, kxz, kxz, kz
+
+        idx = np.flatnonzero(~(vert | light))
+        if idx.size:
+            xb, zb, l0, ea, ww = x_b[idx], z_b[idx], L0[idx], EA[idx], w[idx]
+            h, v = initial_guess(xb, zb, l0, ea, ww)
+            if guess is not None:
+                g_h, g_v = guess[0].reshape(-1)[idx], guess[1].reshape(-1)[idx]
+                given = (g_h > 0) & np.isfinite(g_h) & np.isfinite(g_v)
+                h = np.where(given, g_h, h)
+                v = np.where(given, g_v, v)
+            h, v, it, ok, comp = _newton(xb, zb, l0, ea, ww, h, v, tol, max_iter)
+            H[idx], V[idx], iters[idx] = h, v, it
+            status[idx] = np.where(ok, CONVERGED, MAX_ITER)
+            c11, c12, c22 = comp
+            det = c11 * c22 - c12 * c12
+            k_hx[idx] = c22 / det
+            k_hz[idx] = -c12 / det
+            k_vx[idx] = -c12 / det
+            k_vz[idx] = c11 / det
+
+        def out(a):
+            return a.reshape(shape)
+
+        return ForwardResult(
+            H=out(H),
+            V=out(V),
+            converged=out(status == CONVERGED),
+            tension_A=out(np.hypot(H, V - w * L0)),
+            tension_B=out(np.hypot(H, V)),
+            iterations=out(iters),
+            dH_dx=out(k_hx),
+            dH_dz=out(k_hz),
+            dV_dx=out(k_vx),
+            dV_dz=out(k_vz),
+            status=out(status),
+        )
+
+    def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
+        shape = x_b.shape
+        x_b, z_b, H, EA, w = (a.reshape(-1) for a in (x_b, z_b, H, EA, w))
+        n = x_b.size
+        L0 = np.zeros(n)
+        V = np.zeros(n)
+        iters = np.zeros(n, dtype=np.int64)
+        ok = np.ones(n, dtype=bool)
+        light = w == 0.0
+        if light.any():
+            chord = np.hypot(x_b[light], z_b[light])
+            T = H[light] * chord / x_b[light]
+            L0[light] = chord / (1.0 + T / EA[light])
+            V[light] = H[light] * z_b[light] / x_b[light]
+        idx = np.flatnonzero(~light)
+        if idx.size:
+            l0, v, it, conv = _inverse_newton(x_b[idx], z_b[idx], H[idx], EA[idx], w[idx])
+            L0[idx], V[idx], iters[idx], ok[idx] = l0, v, it, conv
+
+        def out(a):
+            return a.reshape(shape)
+
+        return InverseResult(
+            L0=out(L0),
+            V=out(V),
+            H=out(H),
+            tension_A=out(np.hypot(H, V - w * L0)),
+            tension_B=out(np.hypot(H, V)),
+            converged=out(ok),
+            iterations=out(iters),
+        )
+
+    def _profile(self, x_b, z_b, H, EA, w, n):
+        inv = self._inverse(x_b, z_b, H, EA, w)
+        s = np.linspace(0.0, 1.0, n) * inv.L0[..., None]
+        vs = inv.V[..., None] - w[..., None] * (inv.L0[..., None] - s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ev = irvine(H[..., None], vs, np.where(s > 0, s, 1.0), EA[..., None], w[..., None])
+        x = np.where(s > 0, ev.x, 0.0)
+        z = np.where(s > 0, ev.z, 0.0)
+        x[..., -1] = x_b
+        z[..., -1] = z_b
+        return x, z
+
+    def _sag(self, x_b, z_b, H, EA, w):
+        inv = self._inverse(x_b, z_b, H, EA, w)
+        # deepest point below the chord: where the slope V(s)/H equals the chord's z_b/x_b
+        s = inv.L0 - (inv.V - H * z_b / x_b) / np.where(w > 0, w, 1.0)
+        s = np.clip(np.where(w > 0, s, 0.0), 0.0, inv.L0)
+        vs = inv.V - w * (inv.L0 - s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ev = irvine(H, vs, np.where(s > 0, s, 1.0), EA, w)
+        xs = np.where(s > 0, ev.x, 0.0)
+        zs = np.where(s > 0, ev.z, 0.0)
+        return np.maximum(z_b / x_b * xs - zs, 0.0)
+
+
+def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter):
+    """Newton on (log H, V) for the elements given; only unconverged ones are evaluated."""
+    n = x_b.size
+    iters = np.zeros(n, dtype=np.int64)
+    ok = np.zeros(n, dtype=bool)
+    c11 = np.zeros(n)
+    c12 = np.zeros(n)
+    c22 = np.zeros(n)
+    H = H.copy()
+    V = V.copy()
+    act = np.arange(n)
+    for _ in range(max_iter):
+        if act.size == 0:
+            break
+        h, v, l0, ea, ww = H[act], V[act], L0[act], EA[act], w[act]
+        ev = irvine(h, v, l0, ea, ww)
+        iters[act] += 1
+        rx = ev.x - x_b[act]
+        rz = ev.z - z_b[act]
+        a11 = ev.dx_dH
+        a12 = ev.dx_dV
+        a22 = ev.dz_dV
+        c11[act], c12[act], c22[act] = a11, a12, a22
+        det = a11 * a22 - a12 * a12
+        dh = -(a22 * rx - a12 * rz) / det
+        dv = -(a11 * rz - a12 * rx) / det
+        du = dh / h
+        scale = ev.tension_A + ev.tension_B
+        # trust region: at most a factor e on H and a move of V of the order of the tensions
+        with np.errstate(divide="ignore"):
+            damp = np.minimum(1.0, np.minimum(1.0 / np.abs(du), (scale + ww * l0) / np.abs(dv)))
+        h_new = h * np.exp(damp * du)
+        v_new = v + damp * dv
+        # stop when the step is tiny (error left ~ step^2) or the residual is at rounding
+        zscale = l0 * (np.abs(v) + 0.5 * ww * l0) * (1.0 / ea + 2.0 / scale)
+        small_step = (np.abs(du) <= tol) & (np.abs(dv) <= tol * scale)
+        at_rounding = (np.abs(rx) <= 8 * _EPS * x_b[act]) & (np.abs(rz) <= 8 * _EPS * zscale)
+        done = small_step | at_rounding
+        good = np.isfinite(h_new) & np.isfinite(v_new) & (h_new > 0)
+        upd = ~at_rounding & good
+        H[act[upd]] = h_new[upd]
+        V[act[upd]] = v_new[upd]
+        ok[act[done]] = True
+        act = act[~done & good]
+    return H, V, iters, ok, (c11, c12, c22)
+
+
+def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):
+    """(L0, V) for the given H, x_b > 0 and w > 0.
+
+    Irvine's equations in their angle form: with sinh(c + d) = V/H, sinh(c - d) = (V - w L0)/H
+    and d = h delta, h = w x_b/(2H), S = sinh(h delta)/h, C = cosh(h delta), eps = H/EA:
+
+        delta + eps cosh(c) S = 1,    S sinh(c) (1 + eps cosh(c) C) = z_b/x_b,
+
+    smooth in (c, delta) for every cable (no kink where V or V - w L0 changes sign), solved by
+    Newton from the inextensible catenary (c = m, delta = 1). Then L0 = x_b cosh(c) S.
+    """
+    h = w * x_b / (2.0 * H)
+    e = H / EA
+    q = z_b / x_b
+    c = np.arcsinh(q / shc(h))
+    delta = 1.0 / (1.0 + e * np.cosh(c) * shc(h))
+    n = x_b.size
+    iters = np.zeros(n, dtype=np.int64)
+    ok = np.zeros(n, dtype=bool)
+    act = np.arange(n)
+    for _ in range(max_iter):
+        if act.size == 0:
+            break
+        ca, da, ha, ea, qa = c[act], delta[act], h[act], e[act], q[act]
+        hd = ha * da
+        S = da * shc(hd)
+        C = np.cosh(hd)
+        chc, shc_ = np.cosh(ca), np.sinh(ca)
+        g = 1.0 + ea * chc * C
+        f1 = da + ea * chc * S - 1.0
+        f2 = S * shc_ * g - qa
+        iters[act] += 1
+        j11 = ea * shc_ * S  # d f1 / dc
+        j12 = g  # d f1 / d delta
+        j21 = S * (chc + ea * C * np.cosh(2.0 * ca))
+        j22 = shc_ * (C * g + ea * chc * (ha * S) ** 2)
+        det = j11 * j22 - j12 * j21
+        dc = -(j22 * f1 - j12 * f2) / det
+        dd = -(j11 * f2 - j21 * f1) / det
+        with np.errstate(divide="ignore"):
+            damp = np.minimum(1.0, np.minimum(1.0 / np.abs(dc), 0.5 * da / np.abs(dd)))
+        f2_scale = np.abs(S * shc_ * g) + np.abs(qa)
+        at_rounding = (np.abs(f1) <= 4 * _EPS) & (np.abs(f2) <= 4 * _EPS * f2_scale)
+        small_step = (np.abs(dc) <= 1e-12 * np.maximum(1.0, np.abs(ca))) & (np.abs(dd) <= 1e-12)
+        done = at_rounding | small_step
+        upd = ~at_rounding & np.isfinite(dc) & np.isfinite(dd)
+        c[act[upd]] = ca[upd] + (damp * dc)[upd]
+        delta[act[upd]] = da[upd] + (damp * dd)[upd]
+        ok[act[done]] = True
+        act = act[~done & upd]
+    hd = h * delta
+    S = delta * shc(hd)
+    L0 = x_b * np.cosh(c) * S
+    V = H * np.sinh(c + hd)
+    return L0, V, iters, ok
