@@ -120,7 +120,10 @@ def elastic_catenary_length(x_b, z_b, H, EA, w, guess):
 
     L = np.hypot(x_b, z_b)
     V0 = H * z_b / x_b + w * L / 2
-    return fsolve(eqs, [V0, guess], xtol=1e-13)[1]
+    with warnings.catch_warnings():
+        # fsolve says "not making good progress" when it sits at the root already
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return fsolve(eqs, [V0, guess], xtol=1e-13)[1]
 
 
 def baseline_ik(robot, com):

@@ -120,3 +120,21 @@ def test_both_com_and_position_refused(capsys):
         main(["ik", "--com", "0", "0", "1", "--position", "0", "0", "1"])
     assert exc.value.code == 2
     assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_robot_with_six_cables_defaults_to_the_qp(capsys):
+    code, data = run_json(
+        capsys,
+        "--robot",
+        "fast",
+        "--position",
+        "0",
+        "0",
+        "150",
+        "--model",
+        "elastic-catenary",
+        "--nu-warn",
+        "inf",
+    )
+    assert code == 0 and data["method"] == "qp" and data["feasible"] is True
+    assert len(data["models"]["elastic-catenary"]["L0"]) == 6

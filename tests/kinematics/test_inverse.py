@@ -212,9 +212,11 @@ def test_infeasible_poses_are_flagged(robot):
 
 
 def test_validity_warning_is_issued_and_filterable(robot):
-    with pytest.warns(CableModelValidityWarning, match=r"hefty-r2: nu_max = .* > 0\.001"):
+    with pytest.warns(
+        CableModelValidityWarning, match=r"nu_max > 0\.001: 0\.0\d+ at 12 pose\(s\) \(hefty-r2\)"
+    ):
         inverse_kinematics(robot, com=TABLE_I, mass=MASS, nu_warn=1e-3)
-    with pytest.warns(CableModelValidityWarning, match=r"eta_max = .* > 1e-05 at 12 pose"):
+    with pytest.warns(CableModelValidityWarning, match=r"eta_max > 1e-05: 0\.00\d+ at 12 pose"):
         inverse_kinematics(robot, com=TABLE_I, mass=MASS, eta_warn=1e-5)
     assert issubclass(CableModelValidityWarning, UserWarning)
     with warnings.catch_warnings():
@@ -223,7 +225,9 @@ def test_validity_warning_is_issued_and_filterable(robot):
     # CoGiRo's 100 N lower bound on H keeps nu below the default threshold (w x_b / 100 N);
     # with a 5 N bound a light platform far off-centre passes it
     slack = cablesag.load_robot("cogiro", tension_min=5.0)
-    with pytest.warns(CableModelValidityWarning, match=r"hefty-r2: nu_max = 0\.2\d* > 0\.1"):
+    with pytest.warns(
+        CableModelValidityWarning, match=r"nu_max > 0\.1: 0\.2\d* at 1 pose\(s\) \(hefty-r2\)"
+    ):
         ik = inverse_kinematics(slack, com=(5.5, 4.0, 3.0), mass=20.0)
     assert ik.feasible and ik.nu_max > 0.1
 

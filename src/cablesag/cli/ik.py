@@ -82,9 +82,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--method",
-        default="polygon",
+        default=None,
         metavar="|".join(METHODS),
-        help="tension distribution method (default: polygon)",
+        help="tension distribution method (default: polygon for m = n + 2 cables, else qp)",
     )
     p.add_argument(
         "--bounds",
@@ -127,6 +127,9 @@ def run(args: argparse.Namespace) -> int:
     from cablesag.kinematics import inverse
 
     robot = cablesag.load_robot(args.robot)
+    method = args.method
+    if method is None:
+        method = "polygon" if robot.m == robot.dof + 2 else "qp"
     euler = np.asarray(args.euler, dtype=np.float64)
     if args.degrees:
         euler = np.deg2rad(euler)
@@ -145,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
             mass=args.mass,
             model=args.model,
             analysis=args.analysis,
-            method=args.method,
+            method=method,
             bounds=args.bounds,
             **options,
         )
@@ -161,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
     summary = {
         "robot": robot.name,
         "analysis": args.analysis,
-        "method": args.method,
+        "method": method,
         "bounds": args.bounds,
         "mass": float(mass),
         "position": _floats(position),

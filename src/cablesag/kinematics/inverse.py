@@ -256,25 +256,24 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
         (r.nu_max > nu_warn).any() or (r.eta_max > eta_warn).any() for r in results.values()
     ):
         return  # NaN (infeasible poses) compares False
-    lines = []
-    for name, r in results.items():
-        nu_max = np.nanmax(r.nu_max, initial=0.0)
-        eta_max = np.nanmax(r.eta_max, initial=0.0)
-        parts = []
-        if nu_max > nu_warn:
-            count = int(np.count_nonzero(r.nu_max > nu_warn))
-            parts.append(f"nu_max = {nu_max:.4g} > {nu_warn:g} at {count} pose(s)")
-        if eta_max > eta_warn:
-            count = int(np.count_nonzero(r.eta_max > eta_warn))
-            parts.append(f"eta_max = {eta_max:.4g} > {eta_warn:g} at {count} pose(s)")
-        if parts:
-            lines.append(f"{name}: {', '.join(parts)}")
-    if lines:
-        warnings.warn(
-            "cable model validity thresholds passed (nu_warn, eta_warn): " + "; ".join(lines),
-            CableModelValidityWarning,
-            stacklevel=3,
-        )
+    parts = []
+    for label, field, limit in (("nu_max", "nu_max", nu_warn), ("eta_max", "eta_max", eta_warn)):
+        # Models that share the analysis share the value: list them together.
+        groups: dict[str, list[str]] = {}
+        for name, r in results.items():
+            values = np.asarray(getattr(r, field))
+            over = values > limit
+            if over.any():
+                key = f"{np.nanmax(values):.4g} at {int(np.count_nonzero(over))} pose(s)"
+                groups.setdefault(key, []).append(name)
+        if groups:
+            listed = "; ".join(f"{key} ({', '.join(names)})" for key, names in groups.items())
+            parts.append(f"{label} > {limit:g}: {listed}")
+    warnings.warn(
+        "cable model validity thresholds passed: " + "; ".join(parts),
+        CableModelValidityWarning,
+        stacklevel=3,
+    )
 
 
 def _threshold(name: str, value: float) -> float:
