@@ -61,6 +61,7 @@ def test_linear_analyses_balance_the_platform_within_bounds(robot, rng, analysis
     for k in np.flatnonzero(r.feasible):
         res = platform_residual(robot, r.position[k], eulers[k], r.H[k], r.V[k])
         np.testing.assert_allclose(res, 0.0, atol=1e-9 * weight)
+        np.testing.assert_allclose(r.residual[k], np.linalg.norm(res), atol=1e-9 * weight)
         assert np.all(r.bounded[k] >= robot.tension_min - 1e-9)
         assert np.all(r.bounded[k] <= robot.tension_max + 1e-9)
         _, _, x_b, z_b = cable_planes(robot, r.position[k], eulers[k])

@@ -283,6 +283,8 @@ def _distribute(systems: list[_System], method: str) -> list[_Solved]:
 def _reasons(n: int, res: _Solved, ok: np.ndarray, prefix: str) -> np.ndarray:
     """Reason text per pose from a distribution result ("" where ``ok``)."""
     reason = np.full(n, "", dtype=object)
+    if ok.all():
+        return reason
     for i in np.flatnonzero(~ok):
         reason[i] = f"{prefix}: {res.message(int(i))}"
     return reason
@@ -545,20 +547,22 @@ def _solve(
         systems.append(system)
         keys.append("simplified")
     solved = dict(zip(keys, _distribute(systems, method), strict=True))
+    system = dict(zip(keys, systems, strict=True))
     outs: dict[str, dict[str, Any]] = {}
     if "massless" in solved:
         outs["massless"] = _massless(robot, poses, solved["massless"])
     if "simplified" in solved:
         outs["simplified"] = _simplified(robot, bounds, solved["simplified"], extra)
+    for key, out in outs.items():
+        # The linear analyses' own equations A t = rhs are the platform's equilibrium with
+        # their cable forces (massless: W t + w_ext = 0; simplified: eq. 20 forces).
+        t = out["bounded"] if key == "massless" else out["H"]
+        F = np.einsum("nij,nj->ni", system[key].A, t) - system[key].rhs
+        out["residual"] = np.sqrt(np.einsum("ij,ij->i", F, F))
     if "exact" in analyses:
         outs["exact"] = _exact(robot, poses, outs["simplified"], bounds)
-    g = poses.geometry
     for out in outs.values():
         out.setdefault("feasible", out["success"])
-        if "residual" not in out:
-            # Both linear analyses write f_i = -(H_i h_i + V_i e_z) with their own V.
-            F = _residual(g.h, g.Rb, poses.w_ext, out["H"], out["V"])
-            out["residual"] = np.sqrt(np.einsum("ij,ij->i", F, F))
         out["method"] = method
     return {a: outs[a] for a in analyses}
 
