@@ -1,0 +1,946 @@
+"""Forward statics: the pose where the platform settles on sagging, elastic cables.
+
+Given the unstrained lengths L0_i of the cables and the load, find the pose (position of the
+platform origin and intrinsic X-Y-Z Euler angles) where the platform is in static equilibrium
+when every cable is an elastic catenary (Irvine). This is the simulator of the paper's eq. 34:
+each cable model's L0 drives the reference robot and the platform settles somewhere.
+
+Unknowns: the 6 pose coordinates q = (p, euler). Equations: the wrench on the platform,
+
+    r(q) = sum_i [f_i; Rb_i x f_i] + w_ext(q),   f_i = -(H_i h_i + V_i e_z),
+
+with (H_i, V_i) from each cable's forward elastic-catenary problem at the current B_i. Newton
+on r with the analytic Jacobian assembled from the cable stiffnesses (dH/dx_b, dH/dz_b, dV/dx_b,
+dV/dz_b), globalised by a backtracking line search on the scaled residual norm and a
+Levenberg-Marquardt fallback when the Newton direction fails. Forces are scaled by the weight,
+moments by the weight times the platform size. A batch of length sets is solved with one
+vectorised Newton iteration over the whole batch (masks for the poses already done).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cablesag import cables, geometry
+from cablesag._validation import (
+    FloatArray,
+    as_float_array,
+    check_choice,
+    require_positive,
+    require_shape,
+)
+
+__all__ = [
+    "REASONS",
+    "ForwardStaticsResult",
+    "forward_statics",
+    "platform_stiffness",
+]
+
+#: Why a pose's solve ended, as found in :attr:`ForwardStaticsResult.reason`.
+REASONS = (
+    "converged",
+    "max iterations",
+    "no equilibrium found",
+    "cable at its limit",
+    "left bounds",
+)
+_CONVERGED, _MAX_ITER, _STALLED, _CABLE_LIMIT, _LEFT_BOUNDS = range(len(REASONS))
+_RUNNING = -1
+
+_COORDINATES = ("rotation", "euler")
+_PREDICTORS = ("straight-chords", "none")
+
+# Globalisation constants.
+_ARMIJO = 1e-4  # sufficient decrease of the merit function
+_BACKTRACKS = 12  # halvings of a step before trying another direction
+_MAX_ANGLE_STEP = 0.5  # [rad] largest change of an Euler angle in one step
+_START_SHIFTS = (1e-7, 1e-4, 1e-2)  # downward nudges of a failing start, x the step limit
+_BOUNDS_MARGIN = 0.5  # the frame: bounds enlarged by this fraction of their extent per side
+
+_EZ = np.array([0.0, 0.0, 1.0])
+_WARM_CABLES = False
+_CABLE_FIELDS = (
+    "H",
+    "V",
+    "converged",
+    "tension_A",
+    "tension_B",
+    "dH_dx",
+    "dH_dz",
+    "dV_dx",
+    "dV_dz",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class ForwardStaticsResult:
+    """Equilibrium pose of the platform and the cable forces there.
+
+    Shapes: ``(...)`` is the batch shape of the lengths given (no axis for one set of lengths),
+    ``m`` the number of cables.
+
+    Attributes
+    ----------
+    position : ndarray, shape (..., 3)
+        Platform origin p in the world frame [m].
+    euler : ndarray, shape (..., 3)
+        Intrinsic X-Y-Z Euler angles [rad].
+    com : ndarray, shape (..., 3)
+        Centre of mass p + R c in the world frame [m].
+    converged : ndarray of bool, shape (...)
+        The equilibrium was found to ``tol``.
+    reason : ndarray of str, shape (...)
+        ``"converged"`` or why not: ``"max iterations"``, ``"no equilibrium found"`` (no step
+        reduces the residual), ``"cable at its limit"`` (a cable's forward problem has no
+        solution the elastic catenary can give), ``"left bounds"`` (the iterate left the robot's
+        ``bounds`` box enlarged by half its extent on every side).
+    iterations : ndarray of int, shape (...)
+        Newton iterations taken.
+    residual : ndarray, shape (...)
+        Scaled equilibrium residual at the returned pose: the larger of |force| / weight and
+        |moment| / (weight x platform size) [-].
+    force_residual : ndarray, shape (...)
+        |sum of forces| on the platform [N].
+    moment_residual : ndarray, shape (...)
+        |sum of moments about the platform origin| [N m].
+    H, V : ndarray, shape (..., m)
+        Horizontal tension and vertical tension at B of each cable [N] (glossary signs).
+    tension_A, tension_B : ndarray, shape (..., m)
+        Cable tension at the exit point and at the attachment point [N].
+    strain : ndarray, shape (..., m)
+        Largest axial strain of each cable, max(tension_A, tension_B) / EA [-] (eta, eq. 36).
+    within_limits : ndarray of bool, shape (..., m)
+        Both end tensions inside the robot's [tension_min, tension_max].
+    stiffness : ndarray, shape (..., 6, 6)
+        Platform stiffness at the returned pose, -d(wrench)/d(dp, dphi) for a translation dp
+        [m] and a small rotation dphi [rad] about the world axes (see :func:`platform_stiffness`).
+    stable : ndarray of bool, shape (...)
+        The symmetric part of ``stiffness`` is positive definite: a stable equilibrium.
+    L0 : ndarray, shape (..., m)
+        The unstrained lengths solved for [m].
+    mass : ndarray, shape (...)
+        Total moving mass used [kg].
+    """
+
+    position: FloatArray
+    euler: FloatArray
+    com: FloatArray
+    converged: NDArray[np.bool_]
+    reason: NDArray[np.str_]
+    iterations: NDArray[np.int64]
+    residual: FloatArray
+    force_residual: FloatArray
+    moment_residual: FloatArray
+    H: FloatArray
+    V: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+    strain: FloatArray
+    within_limits: NDArray[np.bool_]
+    stiffness: FloatArray
+    stable: NDArray[np.bool_]
+    L0: FloatArray
+    mass: FloatArray
+
+    @property
+    def success(self) -> bool:
+        """Every pose of the batch converged."""
+        return bool(np.all(self.converged))
+
+    def message(self, index: Any = ()) -> str:
+        """One line saying how the solve of pose ``index`` ended, with its residual."""
+        reason = str(self.reason[index])
+        return (
+            f"{reason} after {int(self.iterations[index])} iterations, residual "
+            f"{float(self.residual[index]):.3g} (force {float(self.force_residual[index]):.3g} N, "
+            f"moment {float(self.moment_residual[index]):.3g} N m)"
+        )
+
+
+# ---------------------------------------------------------------------------------------------
+# Kinematics helpers
+
+
+def _skew(v: FloatArray) -> FloatArray:
+    """Cross-product matrices [v]x, shape (..., 3, 3)."""
+    out = np.zeros((*v.shape, 3))
+    out[..., 0, 1] = -v[..., 2]
+    out[..., 0, 2] = v[..., 1]
+    out[..., 1, 0] = v[..., 2]
+    out[..., 1, 2] = -v[..., 0]
+    out[..., 2, 0] = -v[..., 1]
+    out[..., 2, 1] = v[..., 0]
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# The equations on a flat batch
+
+
+@dataclass
+class _State:
+    """Residual, Jacobian and cable forces at a flat batch of K poses."""
+
+    r: FloatArray  # (K, 6) wrench on the platform [N, N m]
+    J: FloatArray  # (K, 6, 6) dr/dq, q = (p, euler)
+    E: FloatArray  # (K, 3, 3) Euler-rate matrix
+    H: FloatArray  # (K, m)
+    V: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+    cables_ok: NDArray[np.bool_]  # (K,) every cable's forward problem converged
+    com: FloatArray  # (K, 3)
+
+
+class _Equations:
+    """The platform's equilibrium equations for one robot, on flat batches."""
+
+    def __init__(
+        self, robot: Any, mass: FloatArray, applied: FloatArray | None, L0: FloatArray
+    ) -> None:
+        self.robot = robot
+        self.model = cables.model("elastic-catenary")
+        self.L0 = L0  # (K, m)
+        self.mass = mass  # (K,)
+        self.applied = applied  # (K, 6) or None
+        self.EA = np.asarray(robot.EA, dtype=float)
+        self.w = np.asarray(robot.w, dtype=float)
+        self.c = np.asarray(robot.com, dtype=float)
+        attachments = np.asarray(robot.attachments, dtype=float)
+        weight = mass * float(robot.gravity)
+        if applied is not None:
+            weight = np.maximum(weight, np.linalg.norm(applied[:, :3], axis=-1))
+        size = float(np.max(np.linalg.norm(attachments - self.c, axis=-1)))
+        self.size = size if size > 0 else 1.0
+        # Scaling of the residual: forces by the weight, moments by weight x platform size.
+        self.scale = np.empty((len(mass), 6))
+        self.scale[:, :3] = 1.0 / weight[:, None]
+        self.scale[:, 3:] = 1.0 / (weight[:, None] * self.size)
+
+    def evaluate(
+        self,
+        q: FloatArray,
+        index: NDArray[np.intp],
+        H0: FloatArray | None = None,
+        V0: FloatArray | None = None,
+    ) -> _State:
+        """Wrench residual and its Jacobian at poses ``q`` (K, 6) of batch members ``index``."""
+        position, euler = q[:, :3], q[:, 3:]
+        g = geometry.cable_geometry(self.robot, position, euler)
+        L0 = self.L0[index]
+        with np.errstate(all="ignore"):
+            fw = self._cables(g.x_b, g.z_b, L0, H0, V0)
+        H, V = np.asarray(fw.H, dtype=float), np.asarray(fw.V, dtype=float)
+        finite = np.isfinite(H) & np.isfinite(V)
+        cables_ok = np.all(np.asarray(fw.converged, dtype=bool) & finite, axis=-1)
+        H = np.where(finite, H, 0.0)
+        V = np.where(finite, V, 0.0)
+        h, Rb, x_b = g.h, g.Rb, g.x_b
+        f = -(H[..., None] * h + V[..., None] * _EZ)  # (K, m, 3)
+
+        wext = np.asarray(
+            geometry.external_wrench(
+                self.robot,
+                euler,
+                mass=self.mass[index],
+                applied=None if self.applied is None else self.applied[index],
+            ),
+            dtype=float,
+        )
+        r = np.concatenate([f.sum(axis=1), np.cross(Rb, f).sum(axis=1)], axis=-1) + wext
+
+        # Cable stiffness in the world: K_i = -df_i/dB_i (K, m, 3, 3).
+        dH_dx, dH_dz = _clean(fw.dH_dx), _clean(fw.dH_dz)
+        dV_dx, dV_dz = _clean(fw.dV_dx), _clean(fw.dV_dz)
+        # H/x_b is the lateral stiffness of the cable; for a vertical cable its limit is dH/dx_b.
+        tiny = 1e-9 * np.maximum(g.L, 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lateral = np.where(x_b > tiny, H / np.where(x_b > tiny, x_b, 1.0), dH_dx)
+        hh = h[..., :, None] * h[..., None, :]
+        Ih = np.diag([1.0, 1.0, 0.0])
+        Kc = (
+            dH_dx[..., None, None] * hh
+            + dH_dz[..., None, None] * (h[..., :, None] * _EZ)
+            + lateral[..., None, None] * (Ih - hh)
+            + dV_dx[..., None, None] * (_EZ[:, None] * h[..., None, :])
+            + dV_dz[..., None, None] * np.outer(_EZ, _EZ)
+        )
+        E = geometry.euler_rate_matrix(euler)  # (K, 3, 3)
+        # dB_i/dq = [I, -[Rb_i]x E]  (K, m, 3, 6)
+        dRb = -_skew(Rb) @ E[:, None]  # (K, m, 3, 3)
+        df_dp = -Kc  # (K, m, 3, 3)
+        df_de = -Kc @ dRb
+        J = np.empty((len(q), 6, 6))
+        J[:, :3, :3] = df_dp.sum(axis=1)
+        J[:, :3, 3:] = df_de.sum(axis=1)
+        skew_Rb = _skew(Rb)
+        skew_f = _skew(f)
+        J[:, 3:, :3] = (skew_Rb @ df_dp).sum(axis=1)
+        J[:, 3:, 3:] = (skew_Rb @ df_de - skew_f @ dRb).sum(axis=1)
+        # Gravity's moment (R c) x F_g about the origin turns with the platform.
+        Rc = np.einsum("kij,j->ki", geometry.rotation_from_euler(euler), self.c)
+        Fg = np.zeros((len(q), 3))
+        Fg[:, 2] = -self.mass[index] * float(self.robot.gravity)
+        dRc = -_skew(Rc) @ E  # (K, 3, 3)
+        J[:, 3:, 3:] += -_skew(Fg) @ dRc
+        return _State(
+            r=r,
+            J=J,
+            E=E,
+            H=H,
+            V=V,
+            tension_A=np.asarray(fw.tension_A, dtype=float),
+            tension_B=np.asarray(fw.tension_B, dtype=float),
+            cables_ok=cables_ok,
+            com=position + Rc,
+        )
+
+    def _cables(
+        self,
+        x_b: FloatArray,
+        z_b: FloatArray,
+        L0: FloatArray,
+        H0: FloatArray | None,
+        V0: FloatArray | None,
+    ) -> Any:
+        """Forward elastic catenaries, warm-started; a cold start where the warm one failed."""
+        if H0 is None or not _WARM_CABLES:
+            return self.model.forward(x_b, z_b, L0, EA=self.EA, w=self.w)
+        fw = self.model.forward(x_b, z_b, L0, EA=self.EA, w=self.w, H0=H0, V0=V0, max_iter=8)
+        failed = ~np.asarray(fw.converged, dtype=bool)
+        if not failed.any():
+            return fw
+        # The warm start can be far off after a long step: redo those cables from scratch.
+        EA = np.broadcast_to(self.EA, x_b.shape)[failed]
+        w = np.broadcast_to(self.w, x_b.shape)[failed]
+        cold = self.model.forward(x_b[failed], z_b[failed], L0[failed], EA=EA, w=w)
+        for key in _CABLE_FIELDS:
+            getattr(fw, key)[failed] = getattr(cold, key)
+        return fw
+
+    def merit(self, state: _State, index: NDArray[np.intp]) -> FloatArray:
+        """Half the squared scaled residual norm; infinite where a cable failed."""
+        s = state.r * self.scale[index]
+        phi = 0.5 * np.einsum("ki,ki->k", s, s)
+        return np.where(state.cables_ok & np.isfinite(phi), phi, np.inf)
+
+    def energy(
+        self, q: FloatArray, state: _State, index: NDArray[np.intp]
+    ) -> tuple[FloatArray, FloatArray]:
+        """Potential energy [J] of the cables and the load, and its round-off size [J].
+
+        Per cable (A as the origin of heights): strain energy int T^2 / (2 EA) ds plus the
+        weight's energy int w z ds over the unstrained arc length s, in closed form from H and
+        V; its derivatives with respect to (x_b, z_b) are (H, V). The load adds M g z_com and
+        -F . p for the applied force.
+        """
+        L0 = self.L0[index]
+        H, V = state.H, state.V
+        w, EA = self.w, self.EA
+        VA = V - w * L0
+        with np.errstate(divide="ignore", invalid="ignore"):
+
+            def primitive(v: FloatArray) -> FloatArray:
+                # 2 * int sqrt(H^2 + v^2) dv; H^2 asinh(v / H) -> 0 for a vertical cable
+                return v * np.hypot(H, v) + np.where(
+                    H > 0, H**2 * np.arcsinh(v / np.where(H > 0, H, 1.0)), 0.0
+                )
+
+            heavy = w > 0
+            ws = np.where(heavy, w, 1.0)
+            integral_T = np.where(
+                heavy, (primitive(V) - primitive(VA)) / (2.0 * ws), np.hypot(H, V) * L0
+            )
+            strain = (H**2 * L0 + np.where(heavy, (V**3 - VA**3) / (3.0 * ws), V**2 * L0)) / (
+                2.0 * EA
+            )
+        weight = (
+            w * (VA * L0**2 / (2.0 * EA) + w * L0**3 / (6.0 * EA))
+            + integral_T
+            - np.hypot(H, VA) * L0
+        )
+        load = self.mass[index] * float(self.robot.gravity) * state.com[:, 2]
+        if self.applied is not None:
+            load = load - np.einsum("ki,ki->k", self.applied[index, :3], q[:, :3])
+        total = (strain + weight).sum(axis=-1) + load
+        size = (np.abs(strain) + np.abs(weight) + np.abs(integral_T)).sum(axis=-1) + np.abs(load)
+        ok = state.cables_ok & np.isfinite(total)
+        return np.where(ok, total, np.inf), 1e-11 * np.where(ok, size, 0.0)
+
+    def scaled_residual(self, state: _State, index: NDArray[np.intp]) -> FloatArray:
+        """max(|F| / weight, |M| / (weight x size)) [-]."""
+        s = state.r * self.scale[index]
+        return np.maximum(np.linalg.norm(s[:, :3], axis=-1), np.linalg.norm(s[:, 3:], axis=-1))
+
+
+def _clean(value: Any) -> FloatArray:
+    arr = np.asarray(value, dtype=float)
+    return np.where(np.isfinite(arr), arr, 0.0)
+
+
+def _solve(A: FloatArray, b: FloatArray) -> FloatArray:
+    """Batched solve of A x = b (K, 6, 6), (K, 6); least squares where A is singular."""
+    try:
+        x = np.linalg.solve(A, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        x = np.einsum("kij,kj->ki", np.linalg.pinv(A), b)
+    return np.asarray(x, dtype=np.float64)
+
+
+# ---------------------------------------------------------------------------------------------
+# Inputs
+
+
+def _batch_vectors(
+    name: str, value: ArrayLike, batch: tuple[int, ...], n: int, unit: str
+) -> FloatArray:
+    arr = as_float_array(name, value, unit=unit)
+    require_shape(name, arr, (n,))
+    try:
+        return np.broadcast_to(arr, (*batch, n)).reshape(-1, n).copy()
+    except ValueError as exc:
+        raise ValueError(
+            f"{name} must have shape ({n},) or the batch shape of L0 {(*batch, n)}, "
+            f"got shape {arr.shape}"
+        ) from exc
+
+
+def _batch_scalars(name: str, value: ArrayLike, batch: tuple[int, ...], unit: str) -> FloatArray:
+    arr = require_positive(name, as_float_array(name, value, unit=unit), unit=unit)
+    try:
+        return np.broadcast_to(arr, batch).reshape(-1).copy()
+    except ValueError as exc:
+        raise ValueError(
+            f"{name} must be a scalar or have the batch shape of L0 {batch}, got shape {arr.shape}"
+        ) from exc
+
+
+def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
+    arr = as_float_array("L0", L0, unit="m")
+    m = int(np.asarray(robot.anchors).shape[0])
+    if arr.ndim == 0 or arr.shape[-1] != m:
+        raise ValueError(
+            f"L0 must have shape (..., {m}): one unstrained length per cable of robot "
+            f"{robot.name!r}, got shape {arr.shape}"
+        )
+    return require_positive("L0", arr, unit="m")
+
+
+# ---------------------------------------------------------------------------------------------
+# Initial guesses
+
+
+def _frame_box(robot: Any) -> FloatArray:
+    """The robot's bounds box (2, 3) [m]."""
+    bounds = getattr(robot, "bounds", None)
+    if bounds is None:
+        anchors = np.asarray(robot.anchors, dtype=float)
+        return np.stack([anchors.min(axis=0), anchors.max(axis=0)])
+    return np.asarray(bounds, dtype=float)
+
+
+def workspace_centre(robot: Any) -> FloatArray:
+    """Centre of the robot's bounds box [m], shape (3,)."""
+    box = _frame_box(robot)
+    return 0.5 * (box[0] + box[1])
+
+
+def _straight_cable_pose(
+    robot: Any, L0: FloatArray, q0: FloatArray, iterations: int = 30
+) -> FloatArray:
+    """Pose whose straight chords best match the lengths, by Levenberg-Marquardt from ``q0``.
+
+    Minimises sum_i (|A_i - B_i| - L0_i)^2 over the pose (no cable solves: cheap). Poses where
+    the fit does not improve on ``q0`` keep ``q0``.
+    """
+    anchors = np.asarray(robot.anchors, dtype=float)
+
+    def chords(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        R = geometry.rotation_from_euler(q[:, 3:])
+        Rb = np.einsum("kij,mj->kmi", R, np.asarray(robot.attachments, dtype=float))
+        d = anchors - (q[:, None, :3] + Rb)
+        L = np.linalg.norm(d, axis=-1)
+        return L - L0, d / np.maximum(L, 1e-300)[..., None], Rb
+
+    q = q0.copy()
+    res, u, Rb = chords(q)
+    cost = np.einsum("km,km->k", res, res)
+    lam = np.full(len(q), 1e-3)
+    for _ in range(iterations):
+        E = geometry.euler_rate_matrix(q[:, 3:])
+        # d|A - B|/dq = -u^T dB/dq with dB/dq = [I, -[Rb]x E].
+        Jp = -u
+        Je = np.einsum("kmi,kmij->kmj", u, _skew(Rb) @ E[:, None])
+        Jc = np.concatenate([Jp, Je], axis=-1)  # (K, m, 6)
+        A = np.einsum("kmi,kmj->kij", Jc, Jc)
+        g = np.einsum("kmi,km->ki", Jc, res)
+        diag = np.einsum("kii->ki", A) + 1e-12
+        step = _solve(A + lam[:, None, None] * np.einsum("ki,ij->kij", diag, np.eye(6)), -g)
+        trial = q + step
+        res_t, u_t, Rb_t = chords(trial)
+        cost_t = np.einsum("km,km->k", res_t, res_t)
+        better = cost_t < cost
+        q = np.where(better[:, None], trial, q)
+        res = np.where(better[:, None], res_t, res)
+        u = np.where(better[:, None, None], u_t, u)
+        Rb = np.where(better[:, None, None], Rb_t, Rb)
+        small = np.abs(cost - cost_t) <= 1e-14 * (1.0 + cost)
+        cost = np.where(better, cost_t, cost)
+        lam = np.where(better, lam * 0.3, lam * 10.0)
+        if np.all(small | ~better & (lam > 1e8)):
+            break
+    return q
+
+
+# ---------------------------------------------------------------------------------------------
+# The solver
+
+
+def _newton(
+    eqs: _Equations,
+    q: FloatArray,
+    tol: float,
+    max_iter: int,
+    box: FloatArray,
+    step_limit: float,
+) -> tuple[FloatArray, _State, NDArray[np.int64], NDArray[np.int64]]:
+    """Globalised Newton over a flat batch; returns pose, state, iterations and reason codes.
+
+    A step is accepted when it decreases the potential energy enough (Armijo), or when it
+    decreases the scaled residual without raising the energy beyond its round-off: the energy
+    never rises, so the iteration settles in a stable equilibrium, and near it the residual
+    test keeps Newton's quadratic convergence where energy differences drown in round-off.
+    Where Newton's direction does not descend the energy (near an unstable equilibrium, or
+    far from any), a modified Newton direction on the shifted symmetric stiffness is used.
+    """
+    n = len(q)
+    everyone = np.arange(n)
+    state = eqs.evaluate(q, everyone)
+    for shift in _START_SHIFTS:
+        # A cable with no solution at the start (e.g. L0 exactly its chord): nudge the start.
+        bad = np.flatnonzero(~state.cables_ok)
+        if bad.size == 0:
+            break
+        trial = q[bad].copy()
+        trial[:, 2] -= shift * step_limit
+        st = eqs.evaluate(trial, bad)
+        ok = st.cables_ok
+        if ok.any():
+            _accept(q, state, bad[ok], trial[ok], st, ok)
+    phi = eqs.merit(state, everyone)
+    energy, slack = eqs.energy(q, state, everyone)
+    reason = np.full(n, _RUNNING, dtype=np.int64)
+    iterations = np.zeros(n, dtype=np.int64)
+    reason[~state.cables_ok] = _CABLE_LIMIT
+    reason[(reason == _RUNNING) & (eqs.scaled_residual(state, everyone) <= tol)] = _CONVERGED
+    margin = _BOUNDS_MARGIN * (box[1] - box[0])
+
+    for _ in range(max_iter):
+        act = np.flatnonzero(reason == _RUNNING)
+        if act.size == 0:
+            break
+        r, J, E = state.r[act], state.J[act], state.E[act]
+        # Energy gradient in the pose coordinates: -T^T r with T = diag(I, E).
+        grad = -np.concatenate([r[:, :3], np.einsum("kji,kj->ki", E, r[:, 3:])], axis=-1)
+        direction = _limit(_solve(J, -r), step_limit)
+        slope = np.einsum("ki,ki->k", grad, direction)
+        modified = ~(slope < 0)
+        if modified.any():
+            direction[modified] = _modified_direction(
+                J[modified], E[modified], grad[modified], step_limit
+            )
+            slope = np.einsum("ki,ki->k", grad, direction)
+        accepted = np.zeros(act.size, dtype=bool)
+        pending = np.arange(act.size)  # positions into act still searching
+        for attempt in range(2):
+            alpha = np.ones(act.size)
+            for _ls in range(_BACKTRACKS):
+                if pending.size == 0:
+                    break
+                idx = act[pending]
+                a = alpha[pending]
+                trial = q[idx] + a[:, None] * direction[pending]
+                st = eqs.evaluate(trial, idx, state.H[idx], state.V[idx])
+                phi_t = eqs.merit(st, idx)
+                energy_t, _ = eqs.energy(trial, st, idx)
+                e0 = energy[idx]
+                descent = energy_t <= e0 + _ARMIJO * a * slope[pending]
+                closer = (phi_t <= (1.0 - 2.0 * _ARMIJO * a) * phi[idx]) & (
+                    energy_t <= e0 + slack[idx]
+                )
+                good = np.isfinite(phi_t) & np.isfinite(energy_t) & (descent | closer)
+                if good.any():
+                    rows = idx[good]
+                    _accept(q, state, rows, trial[good], st, good)
+                    phi[rows] = phi_t[good]
+                    energy[rows] = energy_t[good]
+                    accepted[pending[good]] = True
+                pending = pending[~good]
+                alpha[pending] *= 0.5
+            if pending.size == 0 or attempt == 1:
+                break
+            # Second chance along the modified direction where Newton's was tried first.
+            retry = pending[~modified[pending]]
+            if retry.size == 0:
+                break
+            direction[retry] = _modified_direction(J[retry], E[retry], grad[retry], step_limit)
+            slope[retry] = np.einsum("ki,ki->k", grad[retry], direction[retry])
+            pending = retry
+        iterations[act] += 1
+        reason[act[~accepted]] = _STALLED
+        newly = act[accepted]
+        if newly.size:
+            res = eqs.scaled_residual(_take(state, newly), newly)
+            reason[newly[res <= tol]] = _CONVERGED
+            origin = q[newly, :3]
+            out = np.any((origin < box[0] - margin) | (origin > box[1] + margin), axis=-1)
+            reason[newly[out & (res > tol)]] = _LEFT_BOUNDS
+    reason[reason == _RUNNING] = _MAX_ITER
+    return q, state, iterations, reason
+
+
+def _modified_direction(
+    J: FloatArray, E: FloatArray, grad: FloatArray, step_limit: float
+) -> FloatArray:
+    """Descent direction -(S + shift I)^-1 grad on the Jacobi-scaled symmetric stiffness S."""
+    T = np.zeros_like(J)
+    T[:, :3, :3] = np.eye(3)
+    T[:, 3:, 3:] = E
+    S = -np.swapaxes(T, -1, -2) @ J
+    S = 0.5 * (S + np.swapaxes(S, -1, -2))
+    d = np.sqrt(np.abs(np.einsum("kii->ki", S)))
+    d = d + 1e-12 * np.max(d, axis=-1, keepdims=True) + 1e-300
+    Ss = S / (d[:, :, None] * d[:, None, :])
+    lowest = np.linalg.eigvalsh(Ss)[:, 0]
+    shift = np.maximum(0.0, 1e-3 - lowest)
+    y = _solve(Ss + shift[:, None, None] * np.eye(6), -grad / d)
+    return _limit(y / d, step_limit)
+
+
+def _limit(step: FloatArray, step_limit: float) -> FloatArray:
+    """Shrink steps whose translation or rotation is too large, keeping their direction."""
+    dp = np.linalg.norm(step[:, :3], axis=-1)
+    de = np.max(np.abs(step[:, 3:]), axis=-1)
+    factor = np.minimum(
+        1.0,
+        np.minimum(step_limit / np.maximum(dp, 1e-300), _MAX_ANGLE_STEP / np.maximum(de, 1e-300)),
+    )
+    factor = np.where(np.isfinite(step).all(axis=-1), factor, 0.0)
+    return np.nan_to_num(step) * factor[:, None]
+
+
+def _take(state: _State, rows: NDArray[np.intp]) -> _State:
+    return _State(**{k: v[rows] for k, v in vars(state).items()})
+
+
+def _accept(
+    q: FloatArray,
+    state: _State,
+    rows: NDArray[np.intp],
+    trial: FloatArray,
+    st: _State,
+    good: NDArray[np.bool_],
+) -> None:
+    """Write the accepted trials into the batch arrays, in place."""
+    q[rows] = trial
+    for key, value in vars(st).items():
+        getattr(state, key)[rows] = value[good]
+
+
+# ---------------------------------------------------------------------------------------------
+# Public API
+
+
+def forward_statics(
+    robot: Any,
+    L0: ArrayLike,
+    *,
+    mass: ArrayLike | None = None,
+    guess_com: ArrayLike | None = None,
+    guess_euler: ArrayLike | None = None,
+    applied: ArrayLike | None = None,
+    tol: float = 1e-10,
+    max_iter: int = 60,
+    warm_start: bool = False,
+    predictor: str = "straight-chords",
+) -> ForwardStaticsResult:
+    """Pose where the platform is in static equilibrium on elastic-catenary cables.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (exit and attachment points, EA, w, centre of mass, gravity, bounds).
+    L0 : array_like, shape (m,) or (..., m)
+        Unstrained cable lengths [m], > 0; leading axes are a batch of length sets.
+    mass : float or array_like, shape (...), optional
+        Total moving mass at the robot's centre of mass [kg]; default the platform's own.
+    guess_com : array_like, shape (3,) or (..., 3), optional
+        Initial guess of the centre of mass [m]; default: the platform origin at the centre
+        of the robot's ``bounds`` box.
+    guess_euler : array_like, shape (3,) or (..., 3), optional
+        Initial guess of the Euler angles [rad]; default 0.
+    applied : array_like, shape (6,) or (..., 6), optional
+        Extra wrench on the platform, world frame, force [N] and moment about the platform
+        origin [N m], fixed while the platform moves.
+    tol : float
+        Convergence threshold on the scaled residual ``residual`` [-], > 0.
+    max_iter : int
+        Largest number of Newton iterations per pose, >= 1.
+    warm_start : bool
+        The batch is ordered along a trajectory: solve every 8th pose first, then start each
+        of the others from its nearest solved neighbour, shifted by the difference of their
+        straight-chord poses. Still one vectorised solve per stage. Used only without
+        ``guess_com``.
+    predictor : {"straight-chords", "none"}
+        ``"straight-chords"`` (default): first move the guess to the nearest pose whose
+        straight chords best match L0 (least squares; no cable solves, so cheap), then run
+        Newton on the catenary equations from there. ``"none"``: Newton from the guess itself.
+
+    Returns
+    -------
+    ForwardStaticsResult
+        Pose, cable forces, convergence flags and reasons, residuals and the 6x6 stiffness.
+
+    Examples
+    --------
+    >>> import cablesag
+    >>> robot = cablesag.load_robot("cogiro")
+    >>> ik = cablesag.inverse_kinematics(robot, com=(0.0, 0.0, 1.0), mass=210.0,
+    ...                                  model="elastic-catenary", analysis="exact")
+    >>> fk = cablesag.forward_statics(robot, ik.L0, mass=210.0)
+    >>> bool(fk.converged), fk.com.round(6).tolist()
+    (True, [0.0, 0.0, 1.0])
+    """
+    L0_arr = _check_lengths(robot, L0)
+    batch = L0_arr.shape[:-1]
+    m = L0_arr.shape[-1]
+    n = int(np.prod(batch, dtype=np.int64))
+    if not (isinstance(tol, int | float) and np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be a finite number > 0 [-], got {tol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
+        raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    applied_flat = (
+        None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
+    )
+    L0_flat = L0_arr.reshape(n, m)
+
+    check_choice("predictor", predictor, _PREDICTORS)
+    q0 = _initial_guess(robot, L0_flat, batch, guess_com, guess_euler, predictor)
+    eqs = _Equations(robot, mass_flat, applied_flat, L0_flat)
+    box = _frame_box(robot)
+    step_limit = 0.25 * float(np.max(box[1] - box[0]) if np.max(box[1] - box[0]) > 0 else 1.0)
+    if warm_start and n > 2 and guess_com is None:
+        q, state, iterations, reason = _continuation(
+            eqs, robot, L0_flat, q0, tol, max_iter, box, step_limit
+        )
+    else:
+        q, state, iterations, reason = _newton(eqs, q0, tol, max_iter, box, step_limit)
+    return _result(robot, eqs, q, state, iterations, reason, batch)
+
+
+def _initial_guess(
+    robot: Any,
+    L0: FloatArray,
+    batch: tuple[int, ...],
+    guess_com: ArrayLike | None,
+    guess_euler: ArrayLike | None,
+    predictor: str,
+) -> FloatArray:
+    n = len(L0)
+    euler = (
+        np.zeros((n, 3))
+        if guess_euler is None
+        else _batch_vectors("guess_euler", guess_euler, batch, 3, "rad")
+    )
+    if guess_com is not None:
+        com = _batch_vectors("guess_com", guess_com, batch, 3, "m")
+        position = np.asarray(geometry.position_from_com(robot, com, euler), dtype=float)
+    else:
+        position = np.broadcast_to(workspace_centre(robot), (n, 3)).copy()
+    q0 = np.concatenate([position, euler], axis=-1)
+    if predictor == "none":
+        return q0
+    return _straight_cable_pose(robot, L0, q0)
+
+
+def _continuation(
+    eqs: _Equations,
+    robot: Any,
+    L0: FloatArray,
+    q_straight: FloatArray,
+    tol: float,
+    max_iter: int,
+    box: FloatArray,
+    step_limit: float,
+    stride: int = 8,
+) -> tuple[FloatArray, _State, NDArray[np.int64], NDArray[np.int64]]:
+    """Warm start along an ordered batch: solve every ``stride``-th pose, then the others."""
+    n = len(L0)
+    first = np.unique(np.r_[np.arange(0, n, stride), n - 1])
+    sub = _Equations(
+        robot, eqs.mass[first], None if eqs.applied is None else eqs.applied[first], L0[first]
+    )
+    q1, _, it1, reason1 = _newton(sub, q_straight[first], tol, max_iter, box, step_limit)
+    # Each pose starts from its nearest solved neighbour, shifted by the straight-chord change.
+    pos = np.searchsorted(first, np.arange(n))
+    lo = first[np.clip(pos - 1, 0, len(first) - 1)]
+    hi = first[np.clip(pos, 0, len(first) - 1)]
+    near = np.where(np.arange(n) - lo <= hi - np.arange(n), lo, hi)
+    k = np.searchsorted(first, near)
+    good = reason1[k] == _CONVERGED
+    q0 = np.where(good[:, None], q1[k] + q_straight - q_straight[near], q_straight)
+    q0[first] = q1
+    q, state, iterations, reason = _newton(eqs, q0, tol, max_iter, box, step_limit)
+    iterations[first] += it1
+    return q, state, iterations, reason
+
+
+def _result(
+    robot: Any,
+    eqs: _Equations,
+    q: FloatArray,
+    state: _State,
+    iterations: NDArray[np.int64],
+    reason: NDArray[np.int64],
+    batch: tuple[int, ...],
+) -> ForwardStaticsResult:
+    n, m = eqs.L0.shape
+    everyone = np.arange(n)
+    residual = eqs.scaled_residual(state, everyone)
+    K = _stiffness_from_state(state, "rotation")
+    sym = 0.5 * (K + np.swapaxes(K, -1, -2))
+    # Positive definite relative to the size of the entries (translations and rotations mixed).
+    d = np.sqrt(np.abs(np.einsum("kii->ki", sym)))
+    d = np.maximum(d, 1e-12 * np.max(d, axis=-1, keepdims=True))
+    d = np.where(d > 0, d, 1.0)
+    finite = np.all(np.isfinite(sym), axis=(-1, -2))
+    with np.errstate(all="ignore"):
+        scaled = np.where(finite[:, None, None], sym / (d[:, :, None] * d[:, None, :]), 0.0)
+    stable = finite & (np.linalg.eigvalsh(scaled)[:, 0] > -1e-9)
+    tA, tB = state.tension_A, state.tension_B
+    EA = np.asarray(robot.EA, dtype=float)
+    tmin = np.asarray(robot.tension_min, dtype=float)
+    tmax = np.asarray(robot.tension_max, dtype=float)
+    names = np.array(REASONS)
+
+    def shape(a: NDArray[Any], *tail: int) -> NDArray[Any]:
+        return a.reshape((*batch, *tail))
+
+    # Report the Euler angles in their principal range (b in [-pi/2, pi/2], a, c in (-pi, pi]).
+    euler = geometry.euler_from_rotation(geometry.rotation_from_euler(q[:, 3:]))
+    return ForwardStaticsResult(
+        position=shape(q[:, :3], 3),
+        euler=shape(euler, 3),
+        com=shape(state.com, 3),
+        converged=shape(reason == _CONVERGED),
+        reason=shape(names[reason]),
+        iterations=shape(iterations),
+        residual=shape(residual),
+        force_residual=shape(np.linalg.norm(state.r[:, :3], axis=-1)),
+        moment_residual=shape(np.linalg.norm(state.r[:, 3:], axis=-1)),
+        H=shape(state.H, m),
+        V=shape(state.V, m),
+        tension_A=shape(tA, m),
+        tension_B=shape(tB, m),
+        strain=shape(np.maximum(tA, tB) / EA, m),
+        within_limits=shape((np.minimum(tA, tB) >= tmin) & (np.maximum(tA, tB) <= tmax), m),
+        stiffness=shape(K, 6, 6),
+        stable=shape(stable),
+        L0=shape(eqs.L0, m),
+        mass=shape(eqs.mass),
+    )
+
+
+def _stiffness_from_state(state: _State, coordinates: str) -> FloatArray:
+    K = -state.J
+    if coordinates == "euler":
+        return K
+    # d(euler) = E^-1 dphi for a small rotation dphi about the world axes.
+    Einv = np.linalg.inv(state.E)
+    out = K.copy()
+    out[:, :, 3:] = K[:, :, 3:] @ Einv
+    return out
+
+
+def platform_stiffness(
+    robot: Any,
+    position: ArrayLike,
+    euler: ArrayLike,
+    L0: ArrayLike,
+    *,
+    mass: ArrayLike | None = None,
+    applied: ArrayLike | None = None,
+    coordinates: str = "rotation",
+) -> FloatArray:
+    """Stiffness matrix of the platform on elastic-catenary cables at a given pose.
+
+    K = -d(wrench on the platform)/d(displacement), the wrench being the sum of the cable
+    forces and of gravity (its moment turns with the platform), forces first then moments
+    about the platform origin. At an equilibrium and with ``coordinates="rotation"`` it is
+    symmetric; a stable equilibrium has it positive definite.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot.
+    position : array_like, shape (..., 3)
+        Platform origin [m].
+    euler : array_like, shape (..., 3)
+        Intrinsic X-Y-Z Euler angles [rad].
+    L0 : array_like, shape (..., m)
+        Unstrained cable lengths [m], > 0.
+    mass : float or array_like, shape (...), optional
+        Total moving mass at the centre of mass [kg]; default the platform's own.
+    applied : array_like, shape (..., 6), optional
+        Extra constant wrench (world frame, moment about the platform origin) [N, N m].
+    coordinates : {"rotation", "euler"}
+        Displacement coordinates: translation [m] and a small rotation about the world axes
+        [rad] (default), or translation and Euler-angle increments [rad].
+
+    Returns
+    -------
+    ndarray, shape (..., 6, 6)
+        [N/m, N/rad; N m/m, N m/rad].
+    """
+    check_choice("coordinates", coordinates, _COORDINATES)
+    L0_arr = _check_lengths(robot, L0)
+    p = as_float_array("position", position, unit="m")
+    e = as_float_array("euler", euler, unit="rad")
+    require_shape("position", p, (3,))
+    require_shape("euler", e, (3,))
+    try:
+        batch = np.broadcast_shapes(p.shape[:-1], e.shape[:-1], L0_arr.shape[:-1])
+    except ValueError as exc:
+        raise ValueError(
+            f"shapes do not broadcast together: position {p.shape}, euler {e.shape}, "
+            f"L0 {L0_arr.shape}"
+        ) from exc
+    m = L0_arr.shape[-1]
+    n = int(np.prod(batch, dtype=np.int64))
+    L0_flat = np.broadcast_to(L0_arr, (*batch, m)).reshape(n, m)
+    q = np.concatenate(
+        [
+            np.broadcast_to(p, (*batch, 3)).reshape(n, 3),
+            np.broadcast_to(e, (*batch, 3)).reshape(n, 3),
+        ],
+        axis=-1,
+    )
+    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    applied_flat = (
+        None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
+    )
+    eqs = _Equations(robot, mass_flat, applied_flat, L0_flat)
+    state = eqs.evaluate(q, np.arange(n))
+    if not np.all(state.cables_ok):
+        bad = int(np.flatnonzero(~state.cables_ok)[0])
+        raise ValueError(
+            f"the elastic-catenary forward problem of a cable did not converge at pose {bad} "
+            f"(position {q[bad, :3].tolist()}, euler {q[bad, 3:].tolist()})"
+        )
+    return _stiffness_from_state(state, coordinates).reshape((*batch, 6, 6))
