@@ -547,7 +547,7 @@ def _solve(
         systems.append(system)
         keys.append("simplified")
     solved = dict(zip(keys, _distribute(systems, method), strict=True))
-    system = dict(zip(keys, systems, strict=True))
+    by_key = dict(zip(keys, systems, strict=True))
     outs: dict[str, dict[str, Any]] = {}
     if "massless" in solved:
         outs["massless"] = _massless(robot, poses, solved["massless"])
@@ -557,7 +557,7 @@ def _solve(
         # The linear analyses' own equations A t = rhs are the platform's equilibrium with
         # their cable forces (massless: W t + w_ext = 0; simplified: eq. 20 forces).
         t = out["bounded"] if key == "massless" else out["H"]
-        F = np.einsum("nij,nj->ni", system[key].A, t) - system[key].rhs
+        F = np.einsum("nij,nj->ni", by_key[key].A, t) - by_key[key].rhs
         out["residual"] = np.sqrt(np.einsum("ij,ij->i", F, F))
     if "exact" in analyses:
         outs["exact"] = _exact(robot, poses, outs["simplified"], bounds)
