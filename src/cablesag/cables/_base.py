@@ -426,7 +426,7 @@ def solve_shc(r_m1: FloatArray, *, iterations: int = 30) -> tuple[FloatArray, np
             f = np.log1p(shc_m1(h)) - target
             step = f / d
         h_new = np.clip(h - step, 0.5 * h, 2.0 * h + 1.0)
-        ok = np.abs(step) <= 1e-14 * h
+        ok = (np.abs(step) <= 1e-13 * h) | (np.abs(f) <= 4.0 * np.finfo(np.float64).eps * target)
         h = np.where(np.isfinite(h_new), h_new, h)
         if ok.all():
             break
