@@ -120,6 +120,12 @@ def test_replace_validates_again_and_refuses_unknown_fields():
     np.testing.assert_array_equal(heavier.EA, np.full(6, 2e5))
     with pytest.raises(ValueError, match=r"EA\[0\] must be > 0"):
         robot.replace(EA=-1.0)
+    fields = _fields(7)
+    per_cable = ("anchors", "attachments", "EA", "w", "tension_min", "tension_max")
+    with pytest.raises(ValueError, match=r"EA must be a number or have shape \(7,\)"):
+        robot.replace(**{k: fields[k] for k in per_cable[:2]})
+    seven = robot.replace(**{k: fields[k] for k in per_cable})
+    assert seven.cable_names[-1] == "cable 7"
     with pytest.raises(ValueError, match="Robot has no field 'weight'"):
         robot.replace(weight=3.0)
 

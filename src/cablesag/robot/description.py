@@ -319,6 +319,9 @@ class Robot:
             raise ValueError(
                 f"Robot has no field {unknown[0]!r}; the fields are {', '.join(sorted(names))}"
             )
+        default_names = tuple(f"cable {i + 1}" for i in range(self.m))
+        if "cable_names" not in changes and self.cable_names == default_names:
+            changes["cable_names"] = ()  # numbered names follow a new number of cables
         return dataclasses.replace(self, **changes)
 
     def __eq__(self, other: object) -> bool:
