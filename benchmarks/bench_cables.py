@@ -1,0 +1,168 @@
+"""Batched elastic-catenary solves against MoorPy's ``catenary`` and a scipy ``fsolve`` loop.
+
+    python benchmarks/bench_cables.py [--n 100000] [--sample 300] [--seed 1]
+
+On one batch of random cables spanning large robots (x_b 0.05-30 m, z_b -20..20 m, EA 1e4-1e7 N,
+w 0.05-20 N/m, L0 0.9-1.2 chord) it times, in the same run:
+
+- cablesag's batched forward solve (L0 -> H, V, stiffness) and inverse solve (H -> L0, V);
+- MoorPy's ``catenary`` called in a loop (Tol = 1e-12 m, and its default 1e-6 m), and a plain
+  ``scipy.optimize.fsolve`` on Irvine's equations in a loop, both on a random subsample, timed
+  per cable and extrapolated to the batch;
+
+and prints cables per second, the ratios, the cost of the batched forward solve in evaluations
+of the vectorised Irvine equations on the batch, and the largest difference to MoorPy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import math
+import os
+import time
+import warnings
+
+import numpy as np
+from scipy.optimize import fsolve
+
+from cablesag import cables
+from cablesag.cables import irvine
+
+os.environ["PYTHONBREAKPOINT"] = "0"  # MoorPy calls breakpoint() on some error paths
+
+
+def random_cables(n: int, seed: int) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0.05, 30.0, n)
+    z = rng.uniform(-20.0, 20.0, n)
+    return {
+        "x_b": x,
+        "z_b": z,
+        "L0": np.hypot(x, z) * rng.uniform(0.9, 1.2, n),
+        "EA": 10.0 ** rng.uniform(4.0, 7.0, n),
+        "w": 10.0 ** rng.uniform(math.log10(0.05), math.log10(20.0), n),
+    }
+
+
+def best_time(fn, repeat: int = 3) -> tuple[float, object]:
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def moorpy_loop(c, idx, tol):
+    from moorpy.Catenary import catenary
+
+    H = np.full(idx.size, np.nan)
+    ok = np.zeros(idx.size, dtype=bool)
+    with (
+        contextlib.redirect_stdout(io.StringIO()),
+        warnings.catch_warnings(),
+        np.errstate(all="ignore"),
+    ):
+        warnings.simplefilter("ignore")
+        for j, i in enumerate(idx):
+            x, z, L0 = float(c["x_b"][i]), float(c["z_b"][i]), float(c["L0"][i])
+            try:
+                fAH, _, _, _, info = catenary(
+                    x, z, L0, float(c["EA"][i]), float(c["w"][i]),
+                    CB=-(abs(z) + 2.0 * L0 + 1.0), Tol=tol, MaxIter=200,
+                )  # fmt: skip
+            except Exception:  # MoorPy's failure paths raise
+                continue
+            good = info.get("ProfileType") == 1 and info["catenary"].get("success", False)
+            H[j], ok[j] = fAH, good
+    return H, ok
+
+
+def fsolve_loop(c, idx):
+    """Plain fsolve on Irvine's equations per cable, from the Peyrot-Goulois guess."""
+    H = np.full(idx.size, np.nan)
+    with np.errstate(all="ignore"):
+        for j, i in enumerate(idx):
+            x, z, L0, EA, w = (float(c[k][i]) for k in ("x_b", "z_b", "L0", "EA", "w"))
+            chord = math.hypot(x, z)
+            lam = 0.2 if L0 <= chord else math.sqrt(3.0 * ((L0 * L0 - z * z) / (x * x) - 1.0))
+            h0, v0 = max(0.5 * w * x / lam, 1e-6), 0.5 * w * (z / math.tanh(lam) + L0)
+
+            def f(p, x=x, z=z, L0=L0, EA=EA, w=w):
+                h, v = abs(p[0]), p[1]
+                b = v - w * L0
+                ex = h * L0 / EA + h / w * (math.asinh(v / h) - math.asinh(b / h)) - x
+                ez = (v * L0 - 0.5 * w * L0 * L0) / EA + (math.hypot(h, v) - math.hypot(h, b)) / w
+                return [ex, ez - z]
+
+            p, _, ier, _ = fsolve(f, [h0, v0], full_output=True, xtol=1e-12)
+            if ier == 1:
+                H[j] = abs(p[0])
+    return H
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=100_000, help="cables in the batch")
+    parser.add_argument("--sample", type=int, default=300, help="cables timed in the loops")
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+
+    c = random_cables(args.n, args.seed)
+    model = cables.model("elastic-catenary")
+    kw = {"EA": c["EA"], "w": c["w"]}
+
+    t_fwd, f = best_time(lambda: model.forward(c["x_b"], c["z_b"], c["L0"], **kw))
+    assert isinstance(f, cables.ForwardResult)
+    t_inv, inv = best_time(lambda: model.inverse(c["x_b"], c["z_b"], f.H, **kw))
+    assert isinstance(inv, cables.InverseResult)
+    t_eval, _ = best_time(lambda: irvine(f.H, f.V, c["L0"], c["EA"], c["w"]))
+
+    rng = np.random.default_rng(args.seed + 1)
+    idx = rng.choice(args.n, size=min(args.sample, args.n), replace=False)
+    t0 = time.perf_counter()
+    h_mp, ok_mp = moorpy_loop(c, idx, 1e-12)
+    t_mp = (time.perf_counter() - t0) / idx.size
+    t0 = time.perf_counter()
+    moorpy_loop(c, idx, 1e-6)
+    t_mp6 = (time.perf_counter() - t0) / idx.size
+    t0 = time.perf_counter()
+    h_fs = fsolve_loop(c, idx)
+    t_fs = (time.perf_counter() - t0) / idx.size
+
+    n = args.n
+    rate_fwd = n / t_fwd
+    rate_inv = n / t_inv
+    print(f"elastic catenary, batch of {n} random cables (seed {args.seed})")
+    print(f"  converged forward {f.converged.mean():.6f}, inverse {inv.converged.mean():.6f}")
+    print(f"  {'solver':44s} {'cables/s':>12s} {'vs MoorPy':>10s} {'vs fsolve':>10s}")
+    rows = [
+        ("cablesag forward (batched, with stiffness)", rate_fwd),
+        ("cablesag inverse (batched)", rate_inv),
+        ("MoorPy catenary loop, Tol 1e-12 m", 1.0 / t_mp),
+        ("MoorPy catenary loop, Tol 1e-6 m (default)", 1.0 / t_mp6),
+        ("scipy fsolve loop on Irvine's equations", 1.0 / t_fs),
+    ]
+    for name, rate in rows:
+        print(f"  {name:44s} {rate:12.4g} {rate * t_mp:10.1f} {rate * t_fs:10.1f}")
+    print(
+        f"  (loops timed on {idx.size} cables and extrapolated; MoorPy counted "
+        f"{ok_mp.mean():.1%} of them as exact catenaries)"
+    )
+    print("cost of the batched forward solve, in evaluations of Irvine's equations on the batch")
+    print(f"  element evaluations / batch size: {f.iterations.sum() / n:.2f}")
+    print(f"  vectorised passes (largest iteration count): {int(f.iterations.max())}")
+    print(f"  time / time of one full-batch evaluation (with guess): {t_fwd / t_eval:.2f}")
+    print(f"  iteration histogram: {np.bincount(f.iterations.ravel()).tolist()}")
+    ok = ok_mp & np.isfinite(h_mp)
+    rel = np.abs(f.H[idx][ok] - h_mp[ok]) / f.H[idx][ok]
+    fs = np.isfinite(h_fs)
+    rel_fs = np.abs(f.H[idx][fs] - h_fs[fs]) / f.H[idx][fs]
+    print(f"largest |H - H_MoorPy|/H: {rel.max():.2e} (median {np.median(rel):.1e})")
+    print(f"largest |H - H_fsolve|/H: {rel_fs.max():.2e} (fsolve converged on {fs.mean():.1%})")
+
+
+if __name__ == "__main__":
+    main()
