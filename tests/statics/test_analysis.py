@@ -235,3 +235,23 @@ def test_exact_reports_non_convergence(robot, monkeypatch):
     assert r.status == analysis.STATUS_NOT_CONVERGED
     assert "did not converge in 0 iterations" in str(r.reason)
     assert np.all(np.isnan(r.H)) and r.residual > 0
+
+
+def test_exact_forces_past_a_bound_are_reported(rng):
+    # the improved closed form puts cables exactly on a bound; the exact H moves off it
+    tight = cablesag.load_robot("cogiro", tension_min=450.0, tension_max=2000.0)
+    coms = random_coms(rng, 60)
+    s = tension_distribution(tight, com=coms, mass=MASS, method="improved-closed-form")
+    e = tension_distribution(
+        tight, com=coms, mass=MASS, method="improved-closed-form", analysis="exact"
+    )
+    moved = s.feasible & ~e.feasible
+    assert moved.any()
+    from cablesag.statics.analysis import STATUS_BOUND_VIOLATED
+
+    assert np.all(e.status[moved] == STATUS_BOUND_VIOLATED)
+    assert np.all(e.success[moved])  # Newton converged; only the bound fails
+    assert all("the exact forces violate the bounds: H of cable" in x for x in e.reason[moved])
+    # the reported forces are the exact ones, just outside [450, 2000] N
+    worst = np.maximum(450.0 - e.H[moved], e.H[moved] - 2000.0).max(axis=1)
+    assert np.all((worst > 0) & (worst < 1.0))
