@@ -44,8 +44,10 @@ __all__ = [
 
 METHODS = ("polygon", "closed-form", "improved-closed-form", "qp")
 
-# Poses are processed in blocks of this many, batch axis last, so the work arrays stay in cache.
-_CHUNK = 1024
+# Poses are processed in blocks of this many, batch axis last; the polygon's (2, m, m, B) work
+# arrays in smaller blocks, so that they stay in cache.
+_CHUNK = 2048
+_POLY_CHUNK = 512
 # W is rank-deficient when a diagonal entry of R (W^T = Q R) falls below this times its row norm.
 RANK_RTOL = 1e-10
 # Bounds are met when violated by at most this times the largest |bound| of the pose.
@@ -182,8 +184,9 @@ def _prepare(
     require_shape("f", fa, (n,), what=f"n = {n} wrench components, from W")
     lo = as_float_array("lower", lower, unit="N")
     up = as_float_array("upper", upper, unit="N")
-    require_shape("lower", lo, (m,), what=f"m = {m} cables, from W")
-    require_shape("upper", up, (m,), what=f"m = {m} cables, from W")
+    for name, arr in (("lower", lo), ("upper", up)):
+        if arr.ndim and arr.shape[-1] != 1:  # scalars and trailing 1 broadcast over cables
+            require_shape(name, arr, (m,), what=f"m = {m} cables, from W")
     try:
         batch = np.broadcast_shapes(Wa.shape[:-2], fa.shape[:-1], lo.shape[:-1], up.shape[:-1])
     except ValueError as exc:
@@ -191,12 +194,15 @@ def _prepare(
             f"batch shapes do not broadcast together: W {Wa.shape}, f {fa.shape}, "
             f"lower {lo.shape}, upper {up.shape}"
         ) from exc
+    lo = np.broadcast_to(lo, (*lo.shape[:-1], m))
+    up = np.broadcast_to(up, (*up.shape[:-1], m))
     lo_b, up_b = np.broadcast_arrays(lo, up)
     bad = lo_b > up_b
     if bad.any():
         where = tuple(int(i) for i in np.argwhere(bad)[0])
         raise ValueError(
-            f"lower must be <= upper [N], got lower {lo_b[where]!r} > upper {up_b[where]!r} "
+            f"lower must be <= upper [N], got lower {float(lo_b[where])!r} > upper "
+            f"{float(up_b[where])!r} "
             f"(at index {where[0] if len(where) == 1 else where})"
         )
     size = int(np.prod(batch))
@@ -217,11 +223,29 @@ def _chunks(size: int) -> list[slice]:
 
 @dataclass
 class _QR:
-    """W^T = Q R for a block of poses, Q kept as Householder reflectors."""
+    """W^T = Q R for a block of poses: Q as Householder reflectors ``v`` or explicit ``Q``."""
 
-    v: list[FloatArray]  # v[k]: (m - k, B), unit reflector vectors
-    R: FloatArray  # (n, n, B), upper triangular
+    R: FloatArray  # (n, n, B) upper triangular; (B, n, n) when Q is explicit
     rank_ok: NDArray[np.bool_]  # (B,)
+    v: list[FloatArray] = field(default_factory=list)  # v[k]: (m - k, B), unit vectors
+    Q: FloatArray | None = None  # (B, m, m), from LAPACK for small blocks
+
+
+# Below this many poses LAPACK's QR (one call per pose) beats the vectorised Householder loop.
+# Both use the same reflector signs, so they give the same Q to rounding.
+_SMALL = 48
+
+
+def _factor(W: FloatArray) -> _QR:
+    """QR of W^T for a block W (B, n, m)."""
+    if W.shape[0] >= _SMALL:
+        return _qr(W.transpose(2, 1, 0).copy())
+    n = W.shape[1]
+    Q, R = np.linalg.qr(np.swapaxes(W, -1, -2), mode="complete")
+    R1 = R[:, :n, :]
+    diag = np.abs(np.diagonal(R1, axis1=1, axis2=2))
+    rank_ok = np.all(diag > RANK_RTOL * np.sqrt(np.einsum("bnm,bnm->bn", W, W)), axis=1)
+    return _QR(R=R1, rank_ok=rank_ok, Q=Q)
 
 
 def _qr(Wt: FloatArray) -> _QR:
@@ -230,61 +254,56 @@ def _qr(Wt: FloatArray) -> _QR:
     row_norm = np.sqrt(np.einsum("mnb,mnb->nb", Wt, Wt))  # norms of the rows of W
     vs: list[FloatArray] = []
     diag = np.empty((n, B))
-    for k in range(n):
-        x = Wt[k:, k]
-        norm = np.sqrt(np.einsum("ib,ib->b", x, x))
-        alpha = -np.copysign(norm, x[0])
-        v = x.copy()
-        v[0] -= alpha
-        vnorm = np.sqrt(np.einsum("ib,ib->b", v, v))
-        v /= np.where(vnorm > 0, vnorm, 1.0)
-        if k + 1 < n:
-            rest = Wt[k:, k + 1 :]
-            proj = np.einsum("ib,ijb->jb", v, rest)
-            rest -= 2.0 * v[:, None, :] * proj[None]
-        Wt[k, k] = alpha
-        diag[k] = alpha
-        vs.append(v)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for k in range(n):
+            x = Wt[k:, k]
+            norm = np.sqrt(np.einsum("ib,ib->b", x, x))
+            alpha = -np.copysign(norm, x[0])
+            # |x - alpha e1|^2 = 2 norm (norm + |x0|); a zero column gives v = 0 (H = I).
+            scale = np.sqrt(2.0 * norm * (norm + np.abs(x[0])))
+            v = x / np.where(scale > 0, scale, 1.0)
+            v[0] -= alpha / np.where(scale > 0, scale, 1.0)
+            if k + 1 < n:
+                rest = Wt[k:, k + 1 :]
+                proj = np.einsum("ib,ijb->jb", v, rest)
+                proj *= 2.0
+                rest -= v[:, None, :] * proj[None]
+            diag[k] = alpha
+            vs.append(v)
     R = Wt[:n]
+    R[np.arange(n), np.arange(n)] = diag
     rank_ok = np.all(np.abs(diag) > RANK_RTOL * row_norm, axis=0)
-    return _QR(vs, R, rank_ok)
-
-
-def _apply_q(qr: _QR, X: FloatArray) -> FloatArray:
-    """Q X for X (m, p, B), in place."""
-    for k in range(len(qr.v) - 1, -1, -1):
-        v = qr.v[k]
-        sub = X[k:]
-        proj = np.einsum("ib,ipb->pb", v, sub)
-        sub -= 2.0 * v[:, None, :] * proj[None]
-    return X
-
-
-def _solve_rt(qr: _QR, r: FloatArray) -> FloatArray:
-    """y with R^T y = r, r (n, B); rank-deficient poses give garbage (callers mask them)."""
-    R = qr.R
-    n = R.shape[0]
-    y = np.empty_like(r)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for i in range(n):
-            acc = r[i] - np.einsum("jb,jb->b", R[:i, i], y[:i]) if i else r[i].copy()
-            y[i] = acc / R[i, i]
-    return y
+    return _QR(R=R, rank_ok=rank_ok, v=vs)
 
 
 def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray, FloatArray]:
     """Minimum-norm solutions of W t = rhs for rhs (n, p, B), and the null basis (m, m - n, B).
 
-    Both come out of one pass of Q over the block [R^-T rhs, 0; 0, I].
+    t = Q [R^-T rhs; 0]: both come out of one pass of Q over the block [R^-T rhs, 0; 0, I].
+    Rank-deficient poses give meaningless numbers, which callers mask.
     """
     n, p, B = rhs.shape
     k = m - n if null else 0
+    if qr.Q is not None:
+        RT = np.swapaxes(qr.R, -1, -2).copy()
+        RT[~qr.rank_ok] = np.eye(n)
+        y = np.linalg.solve(RT, rhs.transpose(2, 0, 1))  # (B, n, p)
+        X = (qr.Q[:, :, :n] @ y).transpose(1, 2, 0)
+        return X, qr.Q[:, :, n : n + k].transpose(1, 2, 0)
     X = np.zeros((m, p + k, B))
-    for j in range(p):
-        X[:n, j] = _solve_rt(qr, rhs[:, j])
+    R = qr.R
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i in range(n):  # forward substitution with R^T, lower triangular
+            acc = rhs[i] - np.einsum("jb,jpb->pb", R[:i, i], X[:i, :p]) if i else rhs[0]
+            X[i, :p] = acc / R[i, i]
     for j in range(k):
         X[n + j, p + j] = 1.0
-    _apply_q(qr, X)
+    for i in range(len(qr.v) - 1, -1, -1):  # apply Q = H_0 ... H_{n-1}
+        v = qr.v[i]
+        sub = X[i:]
+        proj = np.einsum("ib,ipb->pb", v, sub)
+        proj *= 2.0
+        sub -= v[:, None, :] * proj[None]
     return X[:, :p], X[:, p:]
 
 
@@ -295,6 +314,24 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
 def _polygon(
     N: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray, *, centroid: bool
 ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+    """:func:`_polygon_block` over sub-blocks of ``_POLY_CHUNK`` poses."""
+    B = N.shape[-1]
+    if B <= _POLY_CHUNK:
+        return _polygon_block(N, b_lo, b_up, tol, centroid=centroid)
+    feas = np.empty(B, dtype=bool)
+    lam = np.empty((2, B))
+    area = np.empty(B)
+    for s in range(0, B, _POLY_CHUNK):
+        c = slice(s, s + _POLY_CHUNK)
+        feas[c], lam[:, c], area[c] = _polygon_block(
+            N[..., c], b_lo[:, c], b_up[:, c], tol[c], centroid=centroid
+        )
+    return feas, lam, area
+
+
+def _polygon_block(
+    N: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray, *, centroid: bool
+) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
     """Emptiness test, centroid and area of {lam : b_lo <= N lam <= b_up}.
 
     ``N`` (m, 2, B), ``b_lo``/``b_up`` (m, B), ``tol`` (B,) [N]. Each of the 2m boundary lines
@@ -303,125 +340,127 @@ def _polygon(
     centroid (2, B) and area (B,) (the last two zero unless ``centroid``).
     """
     m, _, B = N.shape
-    Nx, Ny = N[:, 0], N[:, 1]
-    nn = Nx * Nx + Ny * Ny
-    fixed = nn <= _NULL_ROW_ATOL**2  # cable whose tension the null space cannot change
-    nn_safe = np.where(fixed, 1.0, nn)
-    # C[i, k] = cross(N_i, N_k) = N_k . d_i with d_i = rot90(N_i), the direction of line i;
-    # G[i, k] = N_i . N_k.
-    C = Nx[:, None] * Ny[None] - Ny[:, None] * Nx[None]
-    G = Nx[:, None] * Nx[None] + Ny[:, None] * Ny[None]
-    nn_ik = nn[:, None] * nn[None]
-    parallel = C * C <= _PARALLEL_RTOL**2 * nn_ik
-    parallel |= fixed[:, None] | fixed[None]
+    nrm = np.hypot(N[:, 0], N[:, 1])
+    fixed = nrm <= _NULL_ROW_ATOL  # a cable whose force the null space cannot change
+    fixed_ok = np.ones(B, dtype=bool)
+    if fixed.any():
+        N, b_lo, b_up, nrm, fixed_ok = _replace_fixed(N, b_lo, b_up, nrm, fixed, tol)
+    inv = 1.0 / nrm
+    ux, uy = N[:, 0] * inv, N[:, 1] * inv  # unit normals
+    # Slab i in unit form: lo_i <= u_i . lam <= up_i. Its upper line is p = up_i u_i + s d_i
+    # with d_i = rot90(u_i); the lower line is the same with lo_i.
+    offs = np.stack([b_up * inv, b_lo * inv])  # (2, m, B): [upper, lower]
+    half = 0.5 * (offs[0] - offs[1])
+    mid = 0.5 * (offs[0] + offs[1])
+    tol_k = tol * inv  # (m, B), the tolerance in the unit form of slab k
+    # Axis order (k, i, B): slab k cutting line i. C = u_k . d_i (sine), G = u_k . u_i.
+    C = uy[:, None] * ux[None] - ux[:, None] * uy[None]
+    G = ux[:, None] * ux[None] + uy[:, None] * uy[None]
     diag = np.arange(m)
-    parallel[diag, diag] = False  # a slab never cuts its own lines
-    special = np.nonzero(parallel)  # rare: exactly or nearly parallel rows
-    with np.errstate(divide="ignore"):
-        invC = 1.0 / C
-    half = 0.5 * (b_up - b_lo)
-    mid = 0.5 * (b_up + b_lo)
-    reach = half[None] * np.abs(invC)
-
-    feas = np.zeros(B, dtype=bool)
-    area2 = np.zeros(B)
-    ends: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]] = []
-    for sign, b in ((1.0, b_up), (-1.0, b_lo)):
-        q = b / nn_safe  # line i: points p0 + s d_i, p0 = q_i N_i
-        base = G * q[:, None]  # N_k . p0_i
-        centre = (mid[None] - base) * invC
-        s_lo = centre - reach
-        s_hi = centre + reach
-        s_lo[diag, diag] = -np.inf
-        s_hi[diag, diag] = np.inf
-        if special[0].size:
-            _parallel_cuts(special, sign, G, base, fixed, b_lo, b_up, tol, s_lo, s_hi)
-        lo = s_lo.max(axis=1)
-        hi = s_hi.min(axis=1)
-        lo[fixed] = np.inf
-        hi[fixed] = -np.inf
-        length = (hi - lo) * np.sqrt(nn)  # [N]; negative: the line misses the polygon
-        touch = length >= -tol
-        feas |= touch.any(axis=0)
-        if centroid:
-            ends.append((q, lo, hi, length, touch))
-
-    lam = np.zeros((2, B))
-    if not centroid:
-        return feas, lam, area2
-    # Edge end points, counter-clockwise: the upper line of slab i runs along +d_i, the lower
-    # line along -d_i. Touching lines (length within -tol..0) count as points.
-    pts = []
-    for (q, lo, hi, length, touch), sign in zip(ends, (1.0, -1.0), strict=True):
-        with np.errstate(invalid="ignore"):
-            s_mid = 0.5 * (lo + hi)
-        s_a = np.where(length > 0, lo, s_mid)
-        s_b = np.where(length > 0, hi, s_mid)
-        s_a, s_b = (s_a, s_b) if sign > 0 else (s_b, s_a)
-        s_a = np.where(touch, s_a, 0.0)
-        s_b = np.where(touch, s_b, 0.0)
-        q0 = np.where(touch, q, 0.0)
-        ax, ay = q0 * Nx - s_a * Ny, q0 * Ny + s_a * Nx
-        bx, by = q0 * Nx - s_b * Ny, q0 * Ny + s_b * Nx
-        pts.append((ax, ay, bx, by, touch, np.where(length > 0, length, 0.0)))
-    count = sum(p[4].sum(axis=0) for p in pts)
-    count = np.maximum(count, 1)
-    # A reference point near the polygon keeps the shoelace sums free of cancellation.
-    rx = sum(np.where(p[4], p[0] + p[2], 0.0).sum(axis=0) for p in pts) / (2 * count)
-    ry = sum(np.where(p[4], p[1] + p[3], 0.0).sum(axis=0) for p in pts) / (2 * count)
-    cx = np.zeros(B)
-    cy = np.zeros(B)
-    perim = np.zeros(B)
-    wx = np.zeros(B)
-    wy = np.zeros(B)
-    for ax, ay, bx, by, _touch, length in pts:
-        ax, ay, bx, by = ax - rx, ay - ry, bx - rx, by - ry
-        cr = ax * by - ay * bx
-        area2 += cr.sum(axis=0)
-        cx += ((ax + bx) * cr).sum(axis=0)
-        cy += ((ay + by) * cr).sum(axis=0)
-        perim += length.sum(axis=0)
-        wx += (length * (ax + bx)).sum(axis=0)
-        wy += (length * (ay + by)).sum(axis=0)
-    good = area2 > _AREA_RTOL * perim * perim
     with np.errstate(divide="ignore", invalid="ignore"):
-        lam[0] = np.where(good, cx / (3.0 * area2), np.where(perim > 0, wx / (2 * perim), 0.0))
-        lam[1] = np.where(good, cy / (3.0 * area2), np.where(perim > 0, wy / (2 * perim), 0.0))
-    lam[0] += rx
-    lam[1] += ry
+        invC = 1.0 / C
+        reach = np.abs(invC)
+        parallel = reach >= 1.0 / _PARALLEL_RTOL
+        parallel[diag, diag] = False  # a slab never cuts its own lines
+        reach *= half[:, None]
+        # Line i meets slab k for s in (mid_k - G q_i) / C +- reach.
+        centre = mid[:, None] * invC
+        G_C = G * invC
+        s_lo = (centre - reach)[None] - G_C[None] * offs[:, None]
+        s_hi = np.add(s_lo, (2.0 * reach)[None], out=G_C[None] * offs[:, None])
+    s_lo[:, diag, diag] = -np.inf
+    s_hi[:, diag, diag] = np.inf
+    if parallel.any():
+        _parallel_cuts(np.nonzero(parallel), G, offs, mid, half, tol_k, s_lo, s_hi)
+    lo = s_lo.max(axis=1)  # (2, m, B): end points of the edge on each line
+    hi = s_hi.min(axis=1)
+    length = hi - lo  # [N]: negative where the line misses the polygon
+    touch = length >= -tol
+    feas = touch.any(axis=(0, 1)) & fixed_ok
+    lam = np.zeros((2, B))
+    area = np.zeros(B)
+    if not centroid:
+        return feas, lam, area
+
+    # Area and centroid from the edges alone: with r any point, edge j (length L_j, midpoint
+    # M_j, distance h_j from r to its line) and r span a triangle of area L_j h_j / 2 and
+    # centroid (r + 2 M_j) / 3 (r is taken near the polygon against cancellation).
+    with np.errstate(invalid="ignore"):
+        s_mid = np.where(touch, 0.5 * (lo + hi), 0.0)
+    q = np.where(touch, offs, 0.0)
+    mx = q * ux - s_mid * uy
+    my = q * uy + s_mid * ux
+    count = np.maximum(touch.sum(axis=(0, 1)), 1)
+    rx = mx.sum(axis=(0, 1)) / count
+    ry = my.sum(axis=(0, 1)) / count
+    seg = np.where(length > 0, length, 0.0)
+    mx -= rx
+    my -= ry
+    h = q - rx * ux - ry * uy
+    h[1] *= -1.0  # the lower line's outward normal is -u
+    wt = seg * h
+    area2 = wt.sum(axis=(0, 1))
+    perim = seg.sum(axis=(0, 1))
+    good = area2 > _AREA_RTOL * perim * perim
+    # Degenerate polygon (a segment or a point): the mean of its edges weighted by length, or
+    # the mean of the touching points; both lie in the polygon.
+    wt = np.where(good, wt, seg)
+    norm = np.where(good, 1.5 * area2, perim)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam[0] = rx + np.where(norm > 0, (wt * mx).sum(axis=(0, 1)) / norm, 0.0)
+        lam[1] = ry + np.where(norm > 0, (wt * my).sum(axis=(0, 1)) / norm, 0.0)
     area = np.where(good & feas, 0.5 * area2, 0.0)
     return feas, lam, area
 
 
-def _parallel_cuts(
-    special: tuple[NDArray[np.intp], ...],
-    sign: float,
-    G: FloatArray,
-    base: FloatArray,
-    fixed: NDArray[np.bool_],
+def _replace_fixed(
+    N: FloatArray,
     b_lo: FloatArray,
     b_up: FloatArray,
+    nrm: FloatArray,
+    fixed: NDArray[np.bool_],
     tol: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Cables whose force is fixed by W alone: check their bounds, then stand in a copy of
+    another slab of the same pose (a coincident slab changes nothing in the polygon)."""
+    fixed_ok = np.all(~fixed | ((b_lo <= tol) & (b_up >= -tol)), axis=0)
+    N, b_lo, b_up, nrm = N.copy(), b_lo.copy(), b_up.copy(), nrm.copy()
+    donor = np.argmax(~fixed, axis=0)  # first free cable of each pose
+    i, b = np.nonzero(fixed)
+    j = donor[b]
+    N[i, :, b] = N[j, :, b]
+    b_lo[i, b], b_up[i, b], nrm[i, b] = b_lo[j, b], b_up[j, b], nrm[j, b]
+    return N, b_lo, b_up, nrm, fixed_ok
+
+
+def _parallel_cuts(
+    special: tuple[NDArray[np.intp], ...],
+    G: FloatArray,
+    offs: FloatArray,
+    mid: FloatArray,
+    half: FloatArray,
+    tol_k: FloatArray,
     s_lo: FloatArray,
     s_hi: FloatArray,
 ) -> None:
-    """Cut line (i, side) by a parallel slab k: all of it or none, in place.
+    """Cut line i by a parallel slab k: all of it or none, in place (rare).
 
     When the line lies on a boundary of slab k with the same outward side (the two half-planes
     coincide), only the lower-numbered cable keeps the edge, so that it is not counted twice.
     """
-    i, k, b = special
-    v = base[i, k, b]  # N_k . p, the same all along the line
-    lo_k, up_k, t = b_lo[k, b], b_up[k, b], tol[b]
-    # The line's outward normal is sign * N_i; slab k's half-plane with the same normal is its
-    # upper one when N_i . N_k has that sign.
-    same_up = G[i, k, b] * sign > 0
-    strict = (k < i) & ~fixed[k, b]
-    slack_up = np.where(strict & same_up, -t, t)
-    slack_lo = np.where(strict & ~same_up, -t, t)
-    ok = (v <= up_k + slack_up) & (v >= lo_k - slack_lo)
-    s_lo[i, k, b] = np.where(ok, -np.inf, np.inf)
-    s_hi[i, k, b] = np.where(ok, np.inf, -np.inf)
+    k, i, b = special
+    g = G[k, i, b]  # +-1: u_k = g u_i
+    for side, sign in ((0, 1.0), (1, -1.0)):
+        v = g * offs[side, i, b]  # u_k . p, the same all along the line
+        dist = np.abs(v - mid[k, b])  # distance from slab k's middle
+        room = half[k, b] - dist  # >= 0: inside slab k
+        # The line's outward normal is sign * u_i = sign * g * u_k: it coincides with the
+        # boundary of k on the side v - mid_k points to, which then has the same normal.
+        same_side = (v - mid[k, b]) * sign * g > 0
+        strict = (k < i) & same_side
+        ok = room >= np.where(strict, tol_k[k, b], -tol_k[k, b])
+        s_lo[side, k, i, b] = np.where(ok, -np.inf, np.inf)
+        s_hi[side, k, i, b] = np.where(ok, np.inf, -np.inf)
 
 
 # --------------------------------------------------------------------------------------------
@@ -459,7 +498,7 @@ def null_space(W: ArrayLike, f: ArrayLike) -> tuple[FloatArray, FloatArray, NDAr
     N = np.zeros((size, m, m - n))
     ok = np.zeros(size, dtype=bool)
     for c in _chunks(size):
-        qr = _qr(Wb[c].transpose(2, 1, 0).copy())
+        qr = _factor(Wb[c])
         tp, Nc = _solve(qr, m, fb[c].T[:, None], null=True)
         good = qr.rank_ok
         t_p[c] = np.where(good, tp[:, 0], 0.0).T
@@ -506,7 +545,7 @@ def feasible(W: ArrayLike, f: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> 
             out[j] = _linprog_feasible(Wb[j], fb[j], lob[j], upb[j])
         return out.reshape(batch)
     for c in _chunks(size):
-        qr = _qr(Wb[c].transpose(2, 1, 0).copy())
+        qr = _factor(Wb[c])
         tp, N = _solve(qr, m, fb[c].T[:, None], null=True)
         tp = tp[:, 0]
         lo, up = lob[c].T, upb[c].T
@@ -519,8 +558,8 @@ def feasible(W: ArrayLike, f: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> 
             else:
                 ok = _polygon(N, lo - tp, up - tp, tol, centroid=False)[0]
         out[c] = ok
-        for j in np.flatnonzero(~qr.rank_ok):
-            g = int(c.start + j)
+        for jj in np.flatnonzero(~qr.rank_ok):
+            g = int(c.start + jj)
             out[g] = _linprog_feasible(Wb[g], fb[g], lob[g], upb[g])
     return out.reshape(batch)
 
@@ -608,20 +647,18 @@ def distribute(
 
     for c in _chunks(size):
         Wc = Wb[c]
-        Wt = Wc.transpose(2, 1, 0).copy()  # (m, n, B): batch last
         fc, lo, up = fb[c].T, lob[c].T, upb[c].T
         mid = 0.5 * (lo + up)
         tol = BOUND_RTOL * np.maximum(np.abs(lo).max(axis=0), np.abs(up).max(axis=0))
-        r_mid = fc - np.einsum("mnb,mb->nb", Wt, mid)
-        qr = _qr(Wt)
+        r_mid = fc - np.einsum("bnm,mb->nb", Wc, mid)
+        qr = _factor(Wc)
         sols, N = _solve(qr, m, np.stack([fc, r_mid], axis=1), null=True)
         tp, closed = sols[:, 0], mid + sols[:, 1]
         rank_ok = qr.rank_ok
         status = np.where(rank_ok, 0, int(DistributionStatus.DEGENERATE)).astype(np.int8)
 
         if method == "polygon":
-            with np.errstate(invalid="ignore"):
-                feas, lam, area = _polygon(N, lo - tp, up - tp, tol, centroid=True)
+            feas, lam, area = _polygon(N, lo - tp, up - tp, tol, centroid=True)
             t = tp + np.einsum("mkb,kb->mb", N, lam)
             status[rank_ok & ~feas] = DistributionStatus.INFEASIBLE
             assert out_area is not None
@@ -689,7 +726,7 @@ def _masked_closed_form(
     m = W.shape[2]
     r = f - np.einsum("bnm,mb->nb", W, t0)
     Wfree = W * ~fixed.T[:, None, :]
-    qr = _qr(Wfree.transpose(2, 1, 0).copy())
+    qr = _factor(Wfree)
     x, _ = _solve(qr, m, r[:, None], null=False)
     return t0 + x[:, 0], qr.rank_ok
 
