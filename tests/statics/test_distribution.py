@@ -37,8 +37,16 @@ def _robot(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     A = np.column_stack([7.3 * corners[:, 0], 5.3 * corners[:, 1], np.full(8, 5.4)])
     A += rng.uniform(-0.3, 0.3, (8, 3))
     b = 0.5 * np.array(
-        [[1, -1, 1], [-1, 1, -1], [-1, -1, 1], [1, 1, -1], [-1, 1, 1], [1, -1, -1], [1, 1, 1]]
-        + [[-1, -1, -1]]
+        [
+            [1, -1, 1],
+            [-1, 1, -1],
+            [-1, -1, 1],
+            [1, 1, -1],
+            [-1, 1, 1],
+            [1, -1, -1],
+            [1, 1, 1],
+            [-1, -1, -1],
+        ]
     )
     b += rng.uniform(-0.05, 0.05, (8, 3))
     return A, b
