@@ -196,12 +196,13 @@ def _prepare(
         shapes = ", ".join(f"{k} batch {v.shape}" for k, v in parts.items())
         raise ValueError(f"pose inputs do not broadcast together: {shapes}") from exc
     n = int(np.prod(shape, dtype=np.int64))
-    point = np.broadcast_to(point, (*shape, 3)).reshape(n, 3)
-    angles = np.broadcast_to(angles, (*shape, 3)).reshape(n, 3)
+    point = _flatten(point, shape, n, (3,), keep_single=False)
+    # A single orientation stays single: the geometry then rotates the attachments once.
+    angles = _flatten(angles, shape, n, (3,))
     if mass_arr is not None:
-        mass_arr = np.broadcast_to(mass_arr, shape).reshape(n)
+        mass_arr = _flatten(mass_arr, shape, n, ())
     if applied_arr is not None:
-        applied_arr = np.broadcast_to(applied_arr, (*shape, 6)).reshape(n, 6)
+        applied_arr = _flatten(applied_arr, shape, n, (6,))
     if com is not None:
         origin = geometry.position_from_com(robot, point, angles)
     else:
@@ -210,7 +211,20 @@ def _prepare(
     W = geometry.wrench_matrix(g)
     w_ext = geometry.external_wrench(robot, angles, mass=mass_arr, applied=applied_arr)
     w_ext = np.broadcast_to(w_ext, (n, 6))
+    angles = np.broadcast_to(angles, (n, 3))
     return _Poses(tuple(shape), origin, angles, g, W, w_ext)
+
+
+def _flatten(
+    arr: np.ndarray, shape: tuple[int, ...], n: int, tail: tuple[int, ...], keep_single: bool = True
+) -> np.ndarray:
+    """``arr`` of batch shape broadcastable to ``shape`` as (n, *tail); a single one as is."""
+    own = arr.shape[: arr.ndim - len(tail)]
+    if keep_single and own == ():
+        return arr
+    if own != shape:
+        arr = np.broadcast_to(arr, (*shape, *tail))
+    return arr.reshape(n, *tail)
 
 
 # --------------------------------------------------------------------------------------------
