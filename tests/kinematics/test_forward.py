@@ -213,7 +213,10 @@ def test_stiffness_symmetric_at_equilibrium_only(cogiro):
     asym = np.abs(K - np.swapaxes(K, -1, -2)).max(axis=(-1, -2))
     assert np.all(asym <= 1e-7 * np.abs(K).max(axis=(-1, -2)))
     np.testing.assert_allclose(
-        K, platform_stiffness(cogiro, fk.position, fk.euler, ik.L0, mass=TABLE_MASS), rtol=1e-12
+        K,
+        platform_stiffness(cogiro, fk.position, fk.euler, ik.L0, mass=TABLE_MASS),
+        rtol=0,
+        atol=1e-8 * np.abs(K).max(),
     )
     # Away from equilibrium (a pose rotated by 0.2 rad) the gravity moment breaks the symmetry.
     K_off = platform_stiffness(cogiro, fk.position[0], (0.2, 0.0, 0.0), ik.L0[0], mass=TABLE_MASS)

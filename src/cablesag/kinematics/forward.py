@@ -63,7 +63,9 @@ _START_SHIFTS = (1e-7, 1e-4, 1e-2)  # downward nudges of a failing start, x the 
 _BOUNDS_MARGIN = 0.5  # the frame: bounds enlarged by this fraction of their extent per side
 
 _EZ = np.array([0.0, 0.0, 1.0])
-_WARM_CABLES = False
+_WARM_STEPS = 10  # Newton steps on a warm-started cable before handing it to the model's solver
+_WARM_REACH = 0.3  # largest relative change of H predicted for a warm start
+_WARM_TOL = 1e-11  # relative step at which a warm-started cable is solved (error ~ step^2)
 _CABLE_FIELDS = (
     "H",
     "V",
@@ -195,6 +197,63 @@ class _State:
     tension_B: FloatArray
     cables_ok: NDArray[np.bool_]  # (K,) every cable's forward problem converged
     com: FloatArray  # (K, 3)
+    x_b: FloatArray  # (K, m) cable spans and heights, and the cable stiffnesses
+    z_b: FloatArray
+    k: FloatArray  # (K, m, 4): dH/dx_b, dH/dz_b, dV/dx_b, dV/dz_b
+
+    def warm(self, rows: NDArray[np.intp]) -> _Warm:
+        """What the cables at these poses need to be warm-started at nearby poses."""
+        return _Warm(self.H[rows], self.V[rows], self.x_b[rows], self.z_b[rows], self.k[rows])
+
+
+@dataclass
+class _Warm:
+    """Cable forces, spans and stiffnesses at the previous iterate (to predict the next)."""
+
+    H: FloatArray
+    V: FloatArray
+    x_b: FloatArray
+    z_b: FloatArray
+    k: FloatArray
+
+
+@dataclass
+class _CableForces:
+    """Forward solution of every cable of a flat batch: forces, stiffness, convergence."""
+
+    H: FloatArray
+    V: FloatArray
+    converged: NDArray[np.bool_]
+    dH_dx: FloatArray
+    dH_dz: FloatArray
+    dV_dx: FloatArray
+    dV_dz: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+
+    @classmethod
+    def empty(cls, shape: tuple[int, ...]) -> _CableForces:
+        z = np.zeros(shape)
+        return cls(z, z.copy(), np.zeros(shape, dtype=bool), *(z.copy() for _ in range(6)))
+
+    @classmethod
+    def from_forward(cls, fw: Any) -> _CableForces:
+        return cls(**{key: np.array(getattr(fw, key)) for key in _CABLE_FIELDS})
+
+    def put(self, flat: NDArray[np.intp], H: FloatArray, V: FloatArray, *k: FloatArray) -> None:
+        for name, value in zip(
+            ("H", "V", "dH_dx", "dH_dz", "dV_dx", "dV_dz"), (H, V, *k), strict=True
+        ):
+            getattr(self, name).reshape(-1)[flat] = value
+        self.converged.reshape(-1)[flat] = True
+
+    def put_forward(self, flat: NDArray[np.intp], fw: Any) -> None:
+        for name in _CABLE_FIELDS:
+            getattr(self, name).reshape(-1)[flat] = getattr(fw, name)
+
+    def finish(self, L0: FloatArray, w: FloatArray) -> None:
+        self.tension_B = np.hypot(self.H, self.V)
+        self.tension_A = np.hypot(self.H, self.V - w * L0)
 
 
 class _Equations:
@@ -226,15 +285,15 @@ class _Equations:
         self,
         q: FloatArray,
         index: NDArray[np.intp],
-        H0: FloatArray | None = None,
-        V0: FloatArray | None = None,
+        warm: _Warm | None = None,
     ) -> _State:
         """Wrench residual and its Jacobian at poses ``q`` (K, 6) of batch members ``index``."""
         position, euler = q[:, :3], q[:, 3:]
         g = geometry.cable_geometry(self.robot, position, euler)
+        R = g.R
         L0 = self.L0[index]
         with np.errstate(all="ignore"):
-            fw = self._cables(g.x_b, g.z_b, L0, H0, V0)
+            fw = self._cables(g.x_b, g.z_b, L0, warm)
         H, V = np.asarray(fw.H, dtype=float), np.asarray(fw.V, dtype=float)
         finite = np.isfinite(H) & np.isfinite(V)
         cables_ok = np.all(np.asarray(fw.converged, dtype=bool) & finite, axis=-1)
@@ -283,7 +342,7 @@ class _Equations:
         J[:, 3:, :3] = (skew_Rb @ df_dp).sum(axis=1)
         J[:, 3:, 3:] = (skew_Rb @ df_de - skew_f @ dRb).sum(axis=1)
         # Gravity's moment (R c) x F_g about the origin turns with the platform.
-        Rc = np.einsum("kij,j->ki", geometry.rotation_from_euler(euler), self.c)
+        Rc = R @ self.c
         Fg = np.zeros((len(q), 3))
         Fg[:, 2] = -self.mass[index] * float(self.robot.gravity)
         dRc = -_skew(Rc) @ E  # (K, 3, 3)
@@ -298,6 +357,9 @@ class _Equations:
             tension_B=np.asarray(fw.tension_B, dtype=float),
             cables_ok=cables_ok,
             com=position + Rc,
+            x_b=g.x_b,
+            z_b=g.z_b,
+            k=np.stack([dH_dx, dH_dz, dV_dx, dV_dz], axis=-1),
         )
 
     def _cables(
@@ -305,23 +367,75 @@ class _Equations:
         x_b: FloatArray,
         z_b: FloatArray,
         L0: FloatArray,
-        H0: FloatArray | None,
-        V0: FloatArray | None,
-    ) -> Any:
-        """Forward elastic catenaries, warm-started; a cold start where the warm one failed."""
-        if H0 is None or not _WARM_CABLES:
-            return self.model.forward(x_b, z_b, L0, EA=self.EA, w=self.w)
-        fw = self.model.forward(x_b, z_b, L0, EA=self.EA, w=self.w, H0=H0, V0=V0, max_iter=8)
-        failed = ~np.asarray(fw.converged, dtype=bool)
-        if not failed.any():
-            return fw
-        # The warm start can be far off after a long step: redo those cables from scratch.
-        EA = np.broadcast_to(self.EA, x_b.shape)[failed]
-        w = np.broadcast_to(self.w, x_b.shape)[failed]
-        cold = self.model.forward(x_b[failed], z_b[failed], L0[failed], EA=EA, w=w)
-        for key in _CABLE_FIELDS:
-            getattr(fw, key)[failed] = getattr(cold, key)
-        return fw
+        warm: _Warm | None,
+    ) -> _CableForces:
+        """Forward elastic catenaries at the current B_i, warm-started from a nearby iterate.
+
+        The warm start is the previous iterate's forces moved along its cable stiffness:
+        H0 = H + dH/dx_b dx_b + dH/dz_b dz_b (and V0 alike), off by O(step^2).
+
+        Warm-started cables take Newton steps on Irvine's equations (``cables.irvine``);
+        cold starts, vertical and weightless cables, and any cable whose warm start does not
+        converge within a few steps go to the model's own forward solver.
+        """
+        if warm is None:
+            return _CableForces.from_forward(self.model.forward(x_b, z_b, L0, EA=self.EA, w=self.w))
+        EA = np.broadcast_to(self.EA, x_b.shape)
+        w = np.broadcast_to(self.w, x_b.shape)
+        out = _CableForces.empty(x_b.shape)
+        dx, dz = x_b - warm.x_b, z_b - warm.z_b
+        H0 = warm.H + warm.k[..., 0] * dx + warm.k[..., 1] * dz
+        V0 = warm.V + warm.k[..., 2] * dx + warm.k[..., 3] * dz
+        # Far moves (the prediction changes H by more than a third) start cold instead.
+        near = np.abs(H0 - warm.H) <= _WARM_REACH * warm.H
+        use = near & (x_b > 0) & (w > 0) & (H0 > 0) & np.isfinite(H0) & np.isfinite(V0)
+        idx = np.flatnonzero(use.reshape(-1))
+        rest = np.flatnonzero(~use.reshape(-1))
+        if idx.size:
+            xs, zs, ls = x_b.reshape(-1)[idx], z_b.reshape(-1)[idx], L0.reshape(-1)[idx]
+            eas, ws = EA.reshape(-1)[idx], w.reshape(-1)[idx]
+            H, V = H0.reshape(-1)[idx].copy(), V0.reshape(-1)[idx].copy()
+            done = np.zeros(idx.size, dtype=bool)
+            comp = np.zeros((3, idx.size))
+            act = np.arange(idx.size)
+            for _ in range(_WARM_STEPS):
+                ev = cables.irvine(H[act], V[act], ls[act], eas[act], ws[act])
+                rx, rz = ev.x - xs[act], ev.z - zs[act]
+                a, b, d = ev.dx_dH, ev.dx_dV, ev.dz_dV
+                det = a * d - b * b
+                dH = -(d * rx - b * rz) / det
+                dV = -(a * rz - b * rx) / det
+                scale = ev.tension_A + ev.tension_B
+                ok = np.isfinite(dH) & np.isfinite(dV)
+                comp[:, act] = a, b, d
+                # Damped in log H (at most a factor e per step), as the model's own solver.
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    du = dH / H[act]
+                    damp = np.minimum(1.0, np.minimum(1.0 / np.abs(du), scale / np.abs(dV)))
+                damp = np.where(ok, damp, 0.0)
+                H[act] *= np.exp(np.where(ok, damp * du, 0.0))
+                V[act] += np.where(ok, damp * dV, 0.0)
+                small = ok & (np.abs(dH) <= _WARM_TOL * scale) & (np.abs(dV) <= _WARM_TOL * scale)
+                done[act[small]] = True
+                act = act[ok & ~small]
+                if act.size == 0:
+                    break
+            good = idx[done]
+            a, b, d = comp[:, done]
+            det = a * d - b * b
+            out.put(good, H[done], V[done], d / det, -b / det, -b / det, a / det)
+            rest = np.concatenate([rest, idx[~done]])
+        if rest.size:
+            fw = self.model.forward(
+                x_b.reshape(-1)[rest],
+                z_b.reshape(-1)[rest],
+                L0.reshape(-1)[rest],
+                EA=EA.reshape(-1)[rest],
+                w=w.reshape(-1)[rest],
+            )
+            out.put_forward(rest, fw)
+        out.finish(L0, w)
+        return out
 
     def merit(self, state: _State, index: NDArray[np.intp]) -> FloatArray:
         """Half the squared scaled residual norm; infinite where a cable failed."""
@@ -565,7 +679,7 @@ def _newton(
                 idx = act[pending]
                 a = alpha[pending]
                 trial = q[idx] + a[:, None] * direction[pending]
-                st = eqs.evaluate(trial, idx, state.H[idx], state.V[idx])
+                st = eqs.evaluate(trial, idx, state.warm(idx))
                 phi_t = eqs.merit(st, idx)
                 energy_t, _ = eqs.energy(trial, st, idx)
                 e0 = energy[idx]
