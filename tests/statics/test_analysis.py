@@ -255,3 +255,14 @@ def test_exact_forces_past_a_bound_are_reported(rng):
     # the reported forces are the exact ones, just outside [450, 2000] N
     worst = np.maximum(450.0 - e.H[moved], e.H[moved] - 2000.0).max(axis=1)
     assert np.all((worst > 0) & (worst < 1.0))
+
+
+def test_one_orientation_for_a_batch_equals_it_repeated(robot, rng):
+    coms = random_coms(rng, 5)
+    euler = np.array([0.04, -0.02, 0.1])
+    one = tension_distribution(robot, com=coms, euler=euler, mass=MASS, analysis="exact")
+    each = tension_distribution(
+        robot, com=coms, euler=np.tile(euler, (5, 1)), mass=MASS, analysis="exact"
+    )
+    np.testing.assert_allclose(one.H, each.H, rtol=1e-12)
+    np.testing.assert_array_equal(one.euler, each.euler)
