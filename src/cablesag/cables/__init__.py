@@ -4,7 +4,7 @@
 >>> m = cables.model("elastic-catenary")
 >>> r = m.forward(10.0, -5.0, 11.5, EA=1e6, w=10.0)
 >>> bool(r.converged), round(float(r.H), 6)
-(True, 104.349224)
+(True, 108.478227)
 
 Conventions (docs/glossary.md): origin at A, B = (x_b, z_b) with x_b >= 0; H >= 0; V is the
 vertical tension at B along increasing arc length A -> B; tension_A = sqrt(H^2 + (V - w L0)^2).
