@@ -67,7 +67,7 @@ STATUS_BOUND_VIOLATED = 4
 STATUS_NO_START = 5
 
 _EXACT_MAX_ITER = 30
-_EXACT_RTOL = 1e-12  # residual tolerance, relative to the platform's weight (or load)
+_EXACT_RTOL = 1e-12  # residual tolerance, relative to the external force or the largest H
 _BOUND_RTOL = 1e-9  # slack on the bounds re-checked after the exact solve, relative
 _X_B_MIN = 1e-9  # [m] below this span a cable counts as vertical (L / x_b breaks down)
 
@@ -454,7 +454,9 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
     inverse_failed = np.zeros(n, dtype=bool)
     iterations = np.zeros(n, dtype=int)
     residual = np.full(n, np.nan)
+    # Tolerance scale: the external force, or the cable forces when they are far larger.
     scale = np.maximum(np.linalg.norm(poses.w_ext[:, :3], axis=1), 1.0)
+    scale = np.fmax(scale, np.max(H, axis=1, initial=0.0, where=ok0[:, None]))
     active = np.flatnonzero(ok0)
     for it in range(_EXACT_MAX_ITER + 1):
         if active.size == 0:
