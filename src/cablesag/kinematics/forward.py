@@ -11,10 +11,11 @@ Unknowns: the 6 pose coordinates q = (p, euler). Equations: the wrench on the pl
 
 with (H_i, V_i) from each cable's forward elastic-catenary problem at the current B_i. Newton
 on r with the analytic Jacobian assembled from the cable stiffnesses (dH/dx_b, dH/dz_b, dV/dx_b,
-dV/dz_b), globalised by a backtracking line search on the scaled residual norm and a
-Levenberg-Marquardt fallback when the Newton direction fails. Forces are scaled by the weight,
-moments by the weight times the platform size. A batch of length sets is solved with one
-vectorised Newton iteration over the whole batch (masks for the poses already done).
+dV/dz_b), after a cheap straight-chord predictor, globalised by a backtracking line search on
+the potential energy (so that it settles in a stable equilibrium) and on the scaled residual
+near the solution. Forces are scaled by the weight, moments by the weight times the platform
+size. A batch of length sets is solved with one vectorised Newton iteration over the whole
+batch (masks for the poses already done). Details: docs/forward-statics.md.
 """
 
 from __future__ import annotations
