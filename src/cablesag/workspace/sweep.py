@@ -1,0 +1,617 @@
+"""Wrench-feasible workspace: masks, margins and volumes of the three regions on a grid.
+
+Regions (Sec. IV of Nguyen et al. 2013):
+
+``"massless"``
+    Wrench-feasible with massless cables: ``W t = -w_ext``, ``tension_min <= t <= tension_max``.
+``"simplified"``
+    Wrench-feasible with the simplified static analysis (eq. 20, 23): ``W diag(L / x_b) H =
+    -w_ext + sum_i (w_i L_i / 2) [e_z; Rb_i x e_z]`` with the bounds of eq. 24 on ``H``.
+``"valid"``
+    The part of the simplified region where that analysis can be trusted: the lower bound on
+    each ``H_i`` raised to ``w_i x_b,i / nu_min`` (eq. 25, i.e. nu = w x_b / H <= nu_min) and,
+    with ``eta_max``, the upper bound lowered so that the larger end tension of the simplified
+    cable, ``sqrt(H^2 + (H |z_b| / x_b + w L / 2)^2)``, stays below ``eta_max EA``.
+
+A pose counts when it holds for every orientation of the set and every wrench of the required
+set: the platform's weight plus, optionally, any wrench of a box (checked at the box vertices,
+which suffices because the set of wrenches the cables can balance at a pose is convex).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from collections import deque
+from collections.abc import Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cablesag import geometry
+from cablesag._validation import (
+    FloatArray,
+    as_float_array,
+    check_choice,
+    require_positive,
+    require_shape,
+)
+from cablesag.workspace import kernel
+from cablesag.workspace._progress import ProgressLike, progress_reporter
+from cablesag.workspace.grid import Grid
+
+__all__ = [
+    "ANALYSES",
+    "REGIONS",
+    "Requirements",
+    "WorkspaceResult",
+    "compute_workspace",
+    "evaluate_chunk",
+    "wrench_feasible",
+]
+
+ANALYSES = ("simplified", "massless")
+REGIONS = ("massless", "simplified", "valid")
+# Points per chunk of the in-process sweep: keeps the temporaries in cache (about 2 MB each).
+CHUNK_SIZE = 4096
+# Points per Dask task (a whole number of chunks, so that the results match bit for bit).
+TASK_CHUNKS = 32
+
+# Internal keys: (analysis, with the validity limits).
+_KEYS: dict[str, tuple[str, bool]] = {
+    "massless": ("massless", False),
+    "simplified": ("simplified", False),
+    "valid": ("simplified", True),
+    "massless-valid": ("massless", True),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Requirements:
+    """What each pose must satisfy (validated, picklable: shipped to Dask workers).
+
+    Attributes
+    ----------
+    euler : ndarray, shape (k, 3)
+        Orientations [rad]; a pose counts when it holds at all of them.
+    mass : float
+        Total moving mass at the platform's centre of mass [kg].
+    wrenches : ndarray, shape (v, 6)
+        Extra applied wrenches [N, N m] (vertices of the required box; one zero row if none).
+    nu_min, eta_max : float or None
+        Validity limits (eq. 21, 25 and eq. 36).
+    keys : tuple of str
+        Regions to compute (internal keys).
+    margins : bool
+        Compute the Chebyshev margins too.
+    """
+
+    euler: FloatArray
+    mass: float
+    wrenches: FloatArray
+    nu_min: float | None
+    eta_max: float | None
+    keys: tuple[str, ...]
+    margins: bool
+
+
+def _limits(
+    robot: Any, cab: kernel.CableArrays, analysis: str, req: Requirements
+) -> tuple[FloatArray, FloatArray]:
+    """Bounds raised (nu_min) and lowered (eta_max) to the validity limits, shape (m, n)."""
+    w, EA = robot.w[:, None], robot.EA[:, None]
+    lower = np.broadcast_to(robot.tension_min[:, None], cab.L.shape)
+    upper = np.broadcast_to(robot.tension_max[:, None], cab.L.shape)
+    if analysis == "massless":
+        # H = t x_b / L, so nu = w x_b / H <= nu_min is t >= w L / nu_min.
+        if req.nu_min is not None:
+            lower = np.maximum(lower, w * cab.L / req.nu_min)
+        if req.eta_max is not None:
+            upper = np.minimum(upper, req.eta_max * EA)
+        return lower, upper
+    x_b = np.where(cab.x_b < kernel.X_B_MIN, 1.0, cab.x_b)
+    if req.nu_min is not None:
+        lower = np.maximum(lower, w * x_b / req.nu_min)
+    if req.eta_max is not None:
+        # Largest H with sqrt(H^2 + (a H + c)^2) <= T, a = |z_b| / x_b, c = w L / 2.
+        a = np.abs(cab.z_b) / x_b
+        c = 0.5 * w * cab.L
+        T = req.eta_max * EA
+        k = 1.0 + a * a
+        disc = k * T * T - c * c
+        h_eta = np.where(disc >= 0, (np.sqrt(np.maximum(disc, 0.0)) - a * c) / k, -1.0)
+        upper = np.minimum(upper, h_eta)
+    return lower, upper
+
+
+def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, np.ndarray]:
+    """Masks (and margins) of the requested regions at a chunk of centre-of-mass positions.
+
+    Parameters
+    ----------
+    robot : Robot
+    req : Requirements
+    com : ndarray, shape (n, 3)
+        Centre of mass positions [m], world frame.
+
+    Returns
+    -------
+    dict
+        ``key`` -> bool (n,) and, with margins, ``key + ":margin"`` -> (n,) [N].
+    """
+    n = com.shape[0]
+    masks = {key: np.ones(n, dtype=bool) for key in req.keys}
+    margins = {key: np.full(n, np.inf) for key in req.keys} if req.margins else {}
+    analyses = sorted({_KEYS[key][0] for key in req.keys})
+    for euler in req.euler:
+        R = geometry.rotation_from_euler(euler)
+        w_ext = geometry.external_wrench(robot, euler, mass=req.mass)
+        wrench = w_ext[None, :] + req.wrenches  # (v, 6)
+        cab = kernel.CableArrays.build(robot.anchors, robot.attachments, R, com - R @ robot.com)
+        for analysis in analyses:
+            if analysis == "massless":
+                A, f = kernel.massless_system(cab, wrench)
+                excluded = None
+            else:
+                A, f, excluded = kernel.simplified_system(cab, wrench, robot.w)
+            N, T, singular = kernel.null_space(A, f)
+            excluded = singular if excluded is None else excluded | singular
+            for key in req.keys:
+                name, limited = _KEYS[key]
+                if name != analysis:
+                    continue
+                if limited:
+                    lower, upper = _limits(robot, cab, analysis, req)
+                else:
+                    lower, upper = robot.tension_min[:, None], robot.tension_max[:, None]
+                res = kernel.check(N, T, lower, upper, margin=req.margins, excluded=excluded)
+                masks[key] &= res.feasible
+                if res.margin is not None:
+                    np.minimum(margins[key], res.margin, out=margins[key])
+    out: dict[str, np.ndarray] = dict(masks)
+    out.update({f"{key}:margin": value for key, value in margins.items()})
+    return out
+
+
+def grid_task(
+    robot: Any, req: Requirements, grid: Grid, start: int, stop: int
+) -> dict[str, np.ndarray]:
+    """Evaluate flat indices ``start:stop`` of a grid in chunks of `CHUNK_SIZE` (a Dask task)."""
+    parts = [
+        evaluate_chunk(robot, req, grid.chunk(a, min(a + CHUNK_SIZE, stop)))
+        for a in range(start, stop, CHUNK_SIZE)
+    ]
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+
+def points_task(robot: Any, req: Requirements, com: FloatArray) -> dict[str, np.ndarray]:
+    """Evaluate an array of points in chunks of `CHUNK_SIZE` (a Dask task)."""
+    parts = [
+        evaluate_chunk(robot, req, com[a : a + CHUNK_SIZE]) for a in range(0, len(com), CHUNK_SIZE)
+    ]
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+
+def _sweep(
+    robot: Any,
+    req: Requirements,
+    source: Grid | FloatArray,
+    *,
+    scheduler: Any,
+    progress: ProgressLike,
+    description: str,
+    workers: int | None,
+) -> dict[str, np.ndarray]:
+    """Run `evaluate_chunk` over every point, in process or on a Dask cluster."""
+    total = source.size if isinstance(source, Grid) else source.shape[0]
+    out: dict[str, np.ndarray] = {}
+    for key in req.keys:
+        out[key] = np.zeros(total, dtype=bool)
+        if req.margins:
+            out[f"{key}:margin"] = np.zeros(total)
+    if total == 0:
+        return out
+    with progress_reporter(progress, total, description) as advance:
+        if scheduler is not None:
+            from cablesag.workspace import cluster
+
+            size = CHUNK_SIZE * TASK_CHUNKS
+            for start, stop, part in cluster.map_ranges(robot, req, source, total, size, scheduler):
+                for key, value in part.items():
+                    out[key][start:stop] = value
+                advance(stop - start)
+            return out
+        ranges = [(a, min(a + CHUNK_SIZE, total)) for a in range(0, total, CHUNK_SIZE)]
+
+        def run(bounds: tuple[int, int]) -> dict[str, np.ndarray]:
+            a, b = bounds
+            com = source.chunk(a, b) if isinstance(source, Grid) else source[a:b]
+            return evaluate_chunk(robot, req, com)
+
+        def store(bounds: tuple[int, int], part: dict[str, np.ndarray]) -> None:
+            for key, value in part.items():
+                out[key][bounds[0] : bounds[1]] = value
+            advance(bounds[1] - bounds[0])
+
+        n_workers = _workers(workers, len(ranges))
+        if n_workers == 1:
+            for bounds in ranges:
+                store(bounds, run(bounds))
+            return out
+        # numpy releases the GIL in its loops, so threads share the cores; a bounded window
+        # of chunks in flight keeps the memory bounded.
+        with ThreadPoolExecutor(n_workers) as pool:
+            pending: deque[tuple[tuple[int, int], Future[dict[str, np.ndarray]]]] = deque()
+            for bounds in ranges:
+                pending.append((bounds, pool.submit(run, bounds)))
+                if len(pending) >= 2 * n_workers:
+                    done, fut = pending.popleft()
+                    store(done, fut.result())
+            while pending:
+                done, fut = pending.popleft()
+                store(done, fut.result())
+    return out
+
+
+def _workers(workers: int | None, n_chunks: int) -> int:
+    """Threads of the in-process sweep: ``workers``, or one per core (at most one per chunk)."""
+    if workers is None:
+        workers = os.cpu_count() or 1
+    elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(
+            f"workers must be a positive integer or None (one per core), got {workers!r}"
+        )
+    return max(1, min(workers, n_chunks))
+
+
+# --------------------------------------------------------------------------------------------
+# Inputs
+
+
+def _orientations(euler: ArrayLike) -> FloatArray:
+    e = as_float_array("euler", euler, unit="rad")
+    require_shape("euler", e, (3,), what="Euler angles (a, b, c), or a set of them (k, 3)")
+    return np.ascontiguousarray(e.reshape(-1, 3))
+
+
+def _wrench_vertices(wrench_box: ArrayLike | None) -> FloatArray:
+    """Vertices of the box of extra wrenches (one zero wrench if no box)."""
+    if wrench_box is None:
+        return np.zeros((1, 6))
+    box = as_float_array("wrench_box", wrench_box, unit="N, N m")
+    if box.shape != (2, 6):
+        raise ValueError(
+            "wrench_box must have shape (2, 6) (lower and upper wrench, force [N] then moment "
+            f"[N m] about the platform origin), got shape {box.shape}"
+        )
+    if not np.all(box[1] >= box[0]):
+        raise ValueError(f"wrench_box upper row must be >= lower row [N, N m], got {box.tolist()}")
+    choices = [[lo] if lo == hi else [lo, hi] for lo, hi in zip(box[0], box[1], strict=True)]
+    return np.array(list(itertools.product(*choices)), dtype=np.float64)
+
+
+def _positive_or_none(name: str, value: float | None, unit: str = "") -> float | None:
+    if value is None:
+        return None
+    return float(require_positive(name, as_float_array(name, value, unit=unit), unit=unit))
+
+
+def _requirements(
+    robot: Any,
+    *,
+    euler: ArrayLike,
+    mass: float | None,
+    wrench_box: ArrayLike | None,
+    nu_min: float | None,
+    eta_max: float | None,
+    keys: tuple[str, ...],
+    margins: bool,
+) -> Requirements:
+    if getattr(robot, "dof", 6) != 6:
+        raise ValueError(f"the workspace sweeps need a 6-DOF robot, got dof={robot.dof}")
+    m = robot.anchors.shape[0]
+    if not 6 <= m <= 8:
+        raise ValueError(
+            f"the workspace sweeps handle 6 to 8 cables (up to 2 degrees of redundancy), "
+            f"got a robot with {m} cables"
+        )
+    mass_value = robot.mass if mass is None else _positive_or_none("mass", mass, "kg")
+    return Requirements(
+        euler=_orientations(euler),
+        mass=float(mass_value),  # type: ignore[arg-type]
+        wrenches=_wrench_vertices(wrench_box),
+        nu_min=_positive_or_none("nu_min", nu_min),
+        eta_max=_positive_or_none("eta_max", eta_max),
+        keys=keys,
+        margins=margins,
+    )
+
+
+def _points(com: ArrayLike) -> FloatArray:
+    pts = as_float_array("com", com, unit="m")
+    require_shape("com", pts, (3,), what="centre of mass positions (x, y, z)")
+    return pts
+
+
+# --------------------------------------------------------------------------------------------
+# Public API
+
+
+def wrench_feasible(
+    robot: Any,
+    com: ArrayLike,
+    *,
+    euler: ArrayLike = (0.0, 0.0, 0.0),
+    mass: float | None = None,
+    analysis: str = "simplified",
+    nu_min: float | None = None,
+    eta_max: float | None = None,
+    wrench_box: ArrayLike | None = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    progress: ProgressLike = False,
+) -> NDArray[np.bool_]:
+    """Which centre-of-mass positions are wrench-feasible.
+
+    Parameters
+    ----------
+    robot : Robot
+    com : array_like, shape (..., 3)
+        Positions of the platform's centre of mass [m], world frame.
+    euler : array_like, shape (3,) or (k, 3)
+        Orientation [rad] (intrinsic X-Y-Z), or a set of them: a pose counts when it is
+        feasible at every one.
+    mass : float, optional
+        Total moving mass at the centre of mass [kg]; default the platform's ``robot.mass``.
+    analysis : {"simplified", "massless"}
+        Static analysis: eq. 23 with bounds on H, or massless cables with bounds on tensions.
+    nu_min : float, optional
+        Validity limit of the simplified model (eq. 21): the lower bound on each H_i is
+        raised to ``w x_b / nu_min`` (eq. 25); with ``"massless"``, the tension's lower bound
+        to ``w L / nu_min`` (the same condition on H = t x_b / L).
+    eta_max : float, optional
+        Upper limit of eta = tension / EA (eq. 36), lowering the upper bounds accordingly.
+    wrench_box : array_like, shape (2, 6), optional
+        Lower and upper extra wrench [N, N m] (force, then moment about the platform origin)
+        the cables must also balance on top of the weight; checked at the box vertices.
+    scheduler : str or distributed.Client, optional
+        Run on Dask: a scheduler address (``"tcp://host:8786"``), ``"local"`` for a
+        LocalCluster on this machine, or a ``distributed.Client``.  Same result as in process.
+    workers : int, optional
+        Threads of the in-process sweep (default one per core); ignored with ``scheduler``.
+    progress : bool, rich.progress.Progress or callable
+        Show a progress bar (off by default).
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+        True where the pose is wrench-feasible (and within the validity limits given).
+        Poses with a vertical cable (simplified) or a singular wrench matrix are False.
+
+    Examples
+    --------
+    >>> import cablesag
+    >>> robot = cablesag.load_robot("cogiro")
+    >>> cablesag.wrench_feasible(robot, [[0.0, 0.0, 1.0], [6.9, 4.9, 4.5]], mass=200.0).tolist()
+    [True, False]
+    """
+    check_choice("analysis", analysis, ANALYSES)
+    pts = _points(com)
+    limited = nu_min is not None or eta_max is not None
+    key = {
+        ("simplified", False): "simplified",
+        ("simplified", True): "valid",
+        ("massless", False): "massless",
+        ("massless", True): "massless-valid",
+    }[(analysis, limited)]
+    req = _requirements(
+        robot,
+        euler=euler,
+        mass=mass,
+        wrench_box=wrench_box,
+        nu_min=nu_min,
+        eta_max=eta_max,
+        keys=(key,),
+        margins=False,
+    )
+    flat = np.ascontiguousarray(pts.reshape(-1, 3))
+    out = _sweep(
+        robot,
+        req,
+        flat,
+        scheduler=scheduler,
+        progress=progress,
+        description=f"{analysis} feasibility",
+        workers=workers,
+    )
+    return out[key].reshape(pts.shape[:-1])
+
+
+@dataclass(frozen=True, eq=False)
+class WorkspaceResult:
+    """The three regions of a workspace sweep, per point, with margins and sizes.
+
+    Attributes
+    ----------
+    robot_name : str
+    grid : Grid or None
+        The grid swept (None when explicit points were given).
+    points : ndarray, shape (N, 3) or None
+        The explicit points swept [m] (None for a grid: use ``grid.chunk``).
+    masks : mapping of str to ndarray of bool, shape (N,)
+        ``"massless"``, ``"simplified"``, ``"valid"``: True where the pose is in the region.
+    margins : mapping of str to ndarray, shape (N,)
+        Chebyshev margin per region [N] (tension for massless, H otherwise): the largest s
+        such that the distributed forces can all stay s inside their bounds, minimum over the
+        orientations and wrenches; negative outside the region (how much the bounds would
+        have to widen), -inf where the analysis is undefined (vertical cable, singular
+        wrench matrix). Empty if margins were not computed.
+    euler : ndarray, shape (k, 3)
+        Orientations [rad].
+    mass : float
+        Total moving mass [kg].
+    wrenches : ndarray, shape (v, 6)
+        Extra wrenches checked [N, N m].
+    nu_min, eta_max : float or None
+        Validity limits of the ``"valid"`` region (both None: it equals ``"simplified"``).
+    """
+
+    robot_name: str
+    grid: Grid | None
+    points: FloatArray | None
+    masks: Mapping[str, NDArray[np.bool_]]
+    margins: Mapping[str, FloatArray]
+    euler: FloatArray
+    mass: float
+    wrenches: FloatArray
+    nu_min: float | None
+    eta_max: float | None
+
+    @property
+    def size(self) -> int:
+        """Number of points swept."""
+        return int(next(iter(self.masks.values())).size)
+
+    def mask(self, region: str) -> NDArray[np.bool_]:
+        """Mask of a region, shape (N,)."""
+        check_choice("region", region, REGIONS)
+        return self.masks[region]
+
+    def mask_grid(self, region: str) -> NDArray[np.bool_]:
+        """Mask of a region on the grid, shape (nx, ny, nz)."""
+        if self.grid is None:
+            raise ValueError("mask_grid needs a result computed on a Grid, got explicit points")
+        return self.mask(region).reshape(self.grid.shape)
+
+    def count(self, region: str) -> int:
+        """Number of points in a region."""
+        return int(self.mask(region).sum())
+
+    def fraction(self, region: str) -> float:
+        """Share of the swept points in a region."""
+        return self.count(region) / self.size if self.size else 0.0
+
+    def volume(self, region: str) -> float:
+        """Volume of a region [m^3]: points times the grid's cell volume."""
+        if self.grid is None:
+            raise ValueError("volume needs a result computed on a Grid, got explicit points")
+        return self.count(region) * self.grid.cell_volume
+
+    def areas(self, region: str) -> FloatArray:
+        """Area of a region in each top-view slice (one per grid height) [m^2], shape (nz,)."""
+        if self.grid is None:
+            raise ValueError("areas need a result computed on a Grid, got explicit points")
+        return self.mask_grid(region).sum(axis=(0, 1)) * self.grid.cell_area
+
+    def summary(self) -> dict[str, Any]:
+        """Counts, shares and sizes of the regions and of their differences (JSON-ready)."""
+        m, s, v = (self.mask(r) for r in REGIONS)
+        out: dict[str, Any] = {
+            "robot": self.robot_name,
+            "points": self.size,
+            "mass_kg": self.mass,
+            "nu_min": self.nu_min,
+            "eta_max": self.eta_max,
+            "orientations": int(self.euler.shape[0]),
+            "wrenches": int(self.wrenches.shape[0]),
+            "count": {r: int(self.mask(r).sum()) for r in REGIONS},
+            "count_simplified_only": int((s & ~m).sum()),
+            "count_massless_only": int((m & ~s).sum()),
+            "count_valid_outside_simplified": int((v & ~s).sum()),
+            "valid_share_of_simplified": float(v.sum() / s.sum()) if s.any() else 0.0,
+        }
+        if self.grid is not None:
+            try:
+                out["volume_m3"] = {r: self.volume(r) for r in REGIONS}
+            except ValueError:
+                pass
+            try:
+                out["z_m"] = self.grid.z.tolist()
+                out["area_m2"] = {r: self.areas(r).tolist() for r in REGIONS}
+            except ValueError:
+                out.pop("z_m", None)
+        if self.margins:
+            out["max_margin_N"] = {
+                r: float(self.margins[r][self.masks[r]].max()) if self.masks[r].any() else None
+                for r in REGIONS
+            }
+        return out
+
+
+def compute_workspace(
+    robot: Any,
+    where: Grid | ArrayLike,
+    *,
+    euler: ArrayLike = (0.0, 0.0, 0.0),
+    mass: float | None = None,
+    nu_min: float | None = None,
+    eta_max: float | None = None,
+    wrench_box: ArrayLike | None = None,
+    margins: bool = True,
+    scheduler: Any = None,
+    workers: int | None = None,
+    progress: ProgressLike = False,
+) -> WorkspaceResult:
+    """The massless, simplified and simplified-and-valid workspaces on a grid.
+
+    Parameters
+    ----------
+    robot : Robot
+    where : Grid or array_like, shape (N, 3)
+        Centre-of-mass positions [m]: a `Grid` (generated chunk by chunk, so a grid of 1e7
+        points only costs its results) or explicit points.
+    euler, mass, wrench_box, scheduler, workers, progress
+        As in `wrench_feasible`.
+    nu_min, eta_max : float, optional
+        Validity limits of the ``"valid"`` region (eq. 25, eq. 36).
+    margins : bool
+        Compute the Chebyshev margins [N] too (cheap: same numbers as the test).
+
+    Returns
+    -------
+    WorkspaceResult
+    """
+    req = _requirements(
+        robot,
+        euler=euler,
+        mass=mass,
+        wrench_box=wrench_box,
+        nu_min=nu_min,
+        eta_max=eta_max,
+        keys=REGIONS,
+        margins=margins,
+    )
+    if isinstance(where, Grid):
+        source: Grid | FloatArray = where
+        points = None
+    else:
+        pts = _points(where)
+        if pts.ndim != 2:
+            raise ValueError(
+                f"where must be a Grid or points of shape (N, 3), got shape {pts.shape}"
+            )
+        source = points = np.ascontiguousarray(pts)
+    out = _sweep(
+        robot,
+        req,
+        source,
+        scheduler=scheduler,
+        progress=progress,
+        description="workspace",
+        workers=workers,
+    )
+    return WorkspaceResult(
+        robot_name=getattr(robot, "name", ""),
+        grid=where if isinstance(where, Grid) else None,
+        points=points,
+        masks={r: out[r] for r in REGIONS},
+        margins={r: out[f"{r}:margin"] for r in REGIONS} if margins else {},
+        euler=req.euler,
+        mass=req.mass,
+        wrenches=req.wrenches,
+        nu_min=req.nu_min,
+        eta_max=req.eta_max,
+    )
