@@ -145,7 +145,7 @@ def initial_guess(x_b, z_b, L0, EA, w) -> tuple[FloatArray, FloatArray]:
         t_slack = np.sqrt(d / np.where(c < 0, -c, np.inf))
     t = np.where(c > 0, np.maximum(t_el, t_sag), np.where(c < 0, np.minimum(t_sag, t_slack), t_sag))
     t = np.maximum(t, 1e-150)
-    for _ in range(10):  # F(T) = a T - c - d/T^2 is increasing and concave
+    for _ in range(6):  # F(T) = a T - c - d/T^2 is increasing and concave
         f = a * t - c - d / (t * t)
         df = a + 2.0 * d / t**3
         t = np.maximum(t - f / df, 0.25 * t)
