@@ -49,6 +49,10 @@ def test_inverse_matches_mpmath_to_1e_9(cases):
     T = np.array([max(r.tension_A, r.tension_B) for r in ref])
     V = np.array([r.V for r in ref])
     assert np.max(np.abs(inv.V - V) / T) < 1e-9
+    TA = np.array([r.tension_A for r in ref])
+    TB = np.array([r.tension_B for r in ref])
+    assert np.max(np.abs(inv.tension_A - TA) / T) < 1e-9
+    assert np.max(np.abs(inv.tension_B - TB) / T) < 1e-9
     for i in range(0, H.size, 20):
         s = mpmath_ref.inverse(
             cases["x_b"][i], cases["z_b"][i], H[i], cases["EA"][i], cases["w"][i]

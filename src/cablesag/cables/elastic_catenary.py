@@ -310,10 +310,13 @@ class ElasticCatenary(CableModel):
             T = H[light] * chord / x_b[light]
             L0[light] = chord / (1.0 + T / EA[light])
             V[light] = H[light] * z_b[light] / x_b[light]
+        TA = np.hypot(H, V - w * L0)
+        TB = np.hypot(H, V)
         idx = np.flatnonzero(~light)
         if idx.size:
-            l0, v, it, conv = _inverse_newton(x_b[idx], z_b[idx], H[idx], EA[idx], w[idx])
+            l0, v, it, conv, ta, tb = _inverse_newton(x_b[idx], z_b[idx], H[idx], EA[idx], w[idx])
             L0[idx], V[idx], iters[idx], ok[idx] = l0, v, it, conv
+            TA[idx], TB[idx] = ta, tb
 
         def out(a):
             return a.reshape(shape)
@@ -322,8 +325,8 @@ class ElasticCatenary(CableModel):
             L0=out(L0),
             V=out(V),
             H=out(H),
-            tension_A=out(np.hypot(H, V - w * L0)),
-            tension_B=out(np.hypot(H, V)),
+            tension_A=out(TA),
+            tension_B=out(TB),
             converged=out(ok),
             iterations=out(iters),
         )
@@ -454,4 +457,4 @@ def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):
     S = delta * shc(hd)
     L0 = x_b * np.cosh(c) * S
     V = H * np.sinh(c + hd)
-    return L0, V, iters, ok
+    return L0, V, iters, ok, H * np.cosh(c - hd), H * np.cosh(c + hd)
