@@ -152,31 +152,20 @@ def initial_guess(x_b, z_b, L0, EA, w) -> tuple[FloatArray, FloatArray]:
     h_par = t * x_b / chord
     v_par = t * z_b / chord + 0.5 * w * L0
 
-    # sagging cables: inextensible catenary of the stretched length (two stretch estimates)
-    # the catenary guess where the stretched cable is clearly longer than its chord (steep,
-    # slightly slack cables are far from a parabola of uniform tension)
+    # sagging cables: the inextensible catenary of the length stretched by the parabola's
+    # tension, where that length is clearly longer than the chord (steep, slightly slack
+    # cables are far from a parabola of uniform tension)
     t_par = 0.5 * (np.hypot(h_par, v_par) + np.hypot(h_par, v_par - w * L0))
-    stretched = L0 * (1.0 + t_par / EA)
-    span_par = np.sqrt(np.maximum(stretched * stretched - z_b * z_b, 0.0))
-    r_par = (stretched - chord) * (stretched + chord) / (x_b * (span_par + x_b))
-    sag = np.flatnonzero(r_par > _CAT_SLACK)
-    if sag.size == 0:
-        return h_par, v_par
-    xs, zs, l0, ea, ws = x_b[sag], z_b[sag], L0[sag], EA[sag], w[sag]
-    h_cat, v_cat = h_par[sag], v_par[sag]
-    chord_s = chord[sag]
-    for _ in range(2):
-        t_mean = 0.5 * (np.hypot(h_cat, v_cat) + np.hypot(h_cat, v_cat - ws * l0))
-        length = l0 * (1.0 + np.minimum(t_mean / ea, 1.0))
-        span_len = np.sqrt(np.maximum(length * length - zs * zs, 0.0))
-        # r - 1 = (sqrt(l^2 - z^2) - x)/x without cancellation
-        r_m1 = (length - chord_s) * (length + chord_s) / (xs * (span_len + xs))
-        hh, _ = solve_shc(np.maximum(r_m1, 1e-12), iterations=6)
-        h_cat = ws * xs / (2.0 * hh)
-        v_cat = h_cat * np.sinh(np.arcsinh(zs / np.maximum(span_len, 1e-300)) + hh)
-    keep = r_m1 > 1e-6  # the catenary guess needs a length clearly longer than the chord
-    h_par[sag] = np.where(keep, h_cat, h_par[sag])
-    v_par[sag] = np.where(keep, v_cat, v_par[sag])
+    stretched = L0 * (1.0 + np.minimum(t_par / EA, 1.0))
+    span_len = np.sqrt(np.maximum(stretched * stretched - z_b * z_b, 0.0))
+    # r - 1 = sqrt(l^2 - z^2)/x - 1 without cancellation
+    r_m1 = (stretched - chord) * (stretched + chord) / (x_b * (span_len + x_b))
+    sag = np.flatnonzero(r_m1 > _CAT_SLACK)
+    if sag.size:
+        hh, _ = solve_shc(r_m1[sag], iterations=4)
+        h_par[sag] = w[sag] * x_b[sag] / (2.0 * hh)
+        m = np.arcsinh(z_b[sag] / span_len[sag])
+        v_par[sag] = h_par[sag] * np.sinh(m + hh)
     return h_par, v_par
 
 
