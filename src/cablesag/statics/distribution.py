@@ -70,6 +70,12 @@ class DistributionStatus(enum.IntEnum):
     DEGENERATE = 4  # W is rank-deficient
 
 
+_INFEASIBLE = int(DistributionStatus.INFEASIBLE)
+_BOUND_VIOLATED = int(DistributionStatus.BOUND_VIOLATED)
+_SOLVER_FAILED = int(DistributionStatus.SOLVER_FAILED)
+_DEGENERATE = int(DistributionStatus.DEGENERATE)
+
+
 @dataclass(frozen=True)
 class DistributionResult:
     """Tensions found by :func:`distribute`, with the reason of every failure.
@@ -194,22 +200,20 @@ def _prepare(
             f"batch shapes do not broadcast together: W {Wa.shape}, f {fa.shape}, "
             f"lower {lo.shape}, upper {up.shape}"
         ) from exc
-    lo = np.broadcast_to(lo, (*lo.shape[:-1], m))
-    up = np.broadcast_to(up, (*up.shape[:-1], m))
-    lo_b, up_b = np.broadcast_arrays(lo, up)
-    bad = lo_b > up_b
-    if bad.any():
-        where = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(
-            f"lower must be <= upper [N], got lower {float(lo_b[where])!r} > upper "
-            f"{float(up_b[where])!r} "
-            f"(at index {where[0] if len(where) == 1 else where})"
-        )
     size = int(np.prod(batch))
     Wb = np.broadcast_to(Wa, (*batch, n, m)).reshape(size, n, m)
     fb = np.broadcast_to(fa, (*batch, n)).reshape(size, n)
-    lob = np.broadcast_to(lo, (*batch, m)).reshape(size, m)
-    upb = np.broadcast_to(up, (*batch, m)).reshape(size, m)
+    lob = np.broadcast_to(lo[..., None] if lo.ndim == 0 else lo, (*batch, m)).reshape(size, m)
+    upb = np.broadcast_to(up[..., None] if up.ndim == 0 else up, (*batch, m)).reshape(size, m)
+    bad = lob > upb
+    if bad.any():
+        j, i = np.argwhere(bad)[0]
+        where = (*np.unravel_index(j, batch), i) if batch else (i,)
+        shown = int(where[0]) if len(where) == 1 else tuple(int(x) for x in where)
+        raise ValueError(
+            f"lower must be <= upper [N], got lower {float(lob[j, i])!r} > upper "
+            f"{float(upb[j, i])!r} (at index {shown})"
+        )
     return Wb, fb, lob, upb, batch
 
 
@@ -231,21 +235,28 @@ class _QR:
     Q: FloatArray | None = None  # (B, m, m), from LAPACK for small blocks
 
 
-# Below this many poses LAPACK's QR (one call per pose) beats the vectorised Householder loop.
+# Below this many poses LAPACK's QR, one pose at a time, beats the vectorised Householder loop.
 # Both use the same reflector signs, so they give the same Q to rounding.
-_SMALL = 48
+_SMALL = 16
 
 
 def _factor(W: FloatArray) -> _QR:
     """QR of W^T for a block W (B, n, m)."""
-    if W.shape[0] >= _SMALL:
+    B, n, m = W.shape
+    if B >= _SMALL:
         return _qr(W.transpose(2, 1, 0).copy())
-    n = W.shape[1]
-    Q, R = np.linalg.qr(np.swapaxes(W, -1, -2), mode="complete")
-    R1 = R[:, :n, :]
-    diag = np.abs(np.diagonal(R1, axis1=1, axis2=2))
+    from scipy.linalg import lapack
+
+    Q = np.empty((B, m, m))
+    R = np.empty((B, n, n))
+    pad = np.zeros((m, m - n))
+    for j in range(B):
+        qr, tau, _, _ = lapack.dgeqrf(W[j].T)
+        Q[j], _, _ = lapack.dorgqr(np.hstack([qr, pad]), tau)
+        R[j] = np.triu(qr[:n])
+    diag = np.abs(np.diagonal(R, axis1=1, axis2=2))
     rank_ok = np.all(diag > RANK_RTOL * np.sqrt(np.einsum("bnm,bnm->bn", W, W)), axis=1)
-    return _QR(R=R1, rank_ok=rank_ok, Q=Q)
+    return _QR(R=R, rank_ok=rank_ok, Q=Q)
 
 
 def _qr(Wt: FloatArray) -> _QR:
@@ -655,21 +666,22 @@ def distribute(
         sols, N = _solve(qr, m, np.stack([fc, r_mid], axis=1), null=True)
         tp, closed = sols[:, 0], mid + sols[:, 1]
         rank_ok = qr.rank_ok
-        status = np.where(rank_ok, 0, int(DistributionStatus.DEGENERATE)).astype(np.int8)
+        all_ok = bool(rank_ok.all())
+        status = np.where(rank_ok, 0, _DEGENERATE).astype(np.int8)
 
         if method == "polygon":
             feas, lam, area = _polygon(N, lo - tp, up - tp, tol, centroid=True)
             t = tp + np.einsum("mkb,kb->mb", N, lam)
-            status[rank_ok & ~feas] = DistributionStatus.INFEASIBLE
+            status[rank_ok & ~feas] = _INFEASIBLE
             assert out_area is not None
-            out_area[c] = np.where(rank_ok, area, 0.0)
+            out_area[c] = area if all_ok else np.where(rank_ok, area, 0.0)
         elif method == "closed-form":
             t = closed
         elif method == "improved-closed-form":
             t, flag[c] = _improved(Wc, fc, lo, up, tol, closed, rank_ok)
         else:
             t, qp_flag = _qp(Wc, fc, lo, up, tol, mid, rank_ok)
-            status[rank_ok & (qp_flag != 1)] = DistributionStatus.SOLVER_FAILED
+            status[rank_ok & (qp_flag != 1)] = _SOLVER_FAILED
             flag[c] = qp_flag
 
         # Whatever the method, landing outside the bounds by more than tol is a failure.
@@ -677,7 +689,7 @@ def distribute(
         worst = np.argmax(np.where(np.isnan(viol), np.inf, viol), axis=0)
         cols = np.arange(t.shape[1])
         violated = (status == 0) & ~(viol[worst, cols] <= tol)
-        status[violated] = DistributionStatus.BOUND_VIOLATED
+        status[violated] = _BOUND_VIOLATED
         t_w, lo_w, up_w = t[worst, cols], lo[worst, cols], up[worst, cols]
         cable[c] = np.where(violated, worst, -1)
         value[c] = t_w
@@ -687,11 +699,14 @@ def distribute(
         t = np.clip(np.where(failed, closed, t), lo, up)
         out_t[c] = t.T
         out_status[c] = status
-        out_tp[c] = np.where(rank_ok, tp, 0.0).T
-        out_N[c] = np.where(rank_ok, N, 0.0).transpose(2, 0, 1)
-        out_lam[c] = np.where(rank_ok, np.einsum("mkb,mb->kb", N, t - tp), 0.0).T
+        lam = np.einsum("mkb,mb->kb", N, t - tp)
+        if not all_ok:
+            tp, N, lam = (np.where(rank_ok, x, 0.0) for x in (tp, N, lam))
+        out_tp[c] = tp.T
+        out_N[c] = N.transpose(2, 0, 1)
+        out_lam[c] = lam.T
 
-    degenerate = np.flatnonzero(out_status == DistributionStatus.DEGENERATE)
+    degenerate = np.flatnonzero(out_status == _DEGENERATE)
     if degenerate.size:
         # Least-squares compromise through the pseudo-inverse, which survives rank loss.
         Wd = Wb[degenerate]
