@@ -1,0 +1,100 @@
+"""``cablesag reproduce``: run all the paper's studies and write tables, figures and a report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+_LABELS = {
+    "trajectory": "trajectory (Fig. 3)",
+    "payload": "payload (Fig. 4)",
+    "poses": "poses (Table I)",
+    "workspace": "workspace (Sec. IV)",
+    "figures": "figures",
+    "report": "report",
+}
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``reproduce`` sub-command to the ``cablesag`` parser."""
+    p = subparsers.add_parser(
+        "reproduce",
+        help="run all the paper's studies: CSV tables, PNG figures and report.md",
+        description=(
+            "Run the studies of Nguyen et al. (IROS 2013) on a robot: the trajectory study "
+            "(Fig. 3), the payload study (Fig. 4), the static poses (Table I) and the "
+            "wrench-feasible workspace with the simplified model's validity (Sec. IV). Writes "
+            "trajectory.csv, payload.csv, poses.csv, their figures, the workspace outputs and "
+            "report.md, which sets what the paper claims beside what the numbers show."
+        ),
+        epilog="Exit status: 0 on success, 2 on bad input.",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("cablesag-results"),
+        metavar="DIR",
+        help="folder for the results (default: ./cablesag-results/)",
+    )
+    p.add_argument(
+        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="few samples per study (a few seconds; for tests)"
+    )
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-workspace", action="store_true", help="skip the workspace study")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the studies for parsed arguments; returns the exit status."""
+    import cablesag
+    from cablesag.studies.reproduce import reproduce
+
+    robot = cablesag.load_robot(args.robot)
+    start = time.perf_counter()
+    kwargs = {
+        "quick": args.quick,
+        "plots": not args.no_plots,
+        "workspace": not args.no_workspace,
+    }
+    if args.no_progress:
+        result = reproduce(robot, args.out, **kwargs)
+    else:
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
+        with Progress(
+            TextColumn("{task.description:<22}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            transient=False,
+        ) as bar:
+            tasks: dict[str, Any] = {}
+
+            def on_progress(study: str, done: int, total: int) -> None:
+                if study not in tasks:
+                    tasks[study] = bar.add_task(_LABELS.get(study, study), total=total)
+                bar.update(tasks[study], completed=done, total=total)
+
+            result = reproduce(robot, args.out, on_progress=on_progress, **kwargs)
+    elapsed = time.perf_counter() - start
+    failures = sum(len(t.failures) for t in result.tables.values())
+    print(f"{robot.name}: {len(result.files)} files in {args.out} ({elapsed:.1f} s)")
+    for name, table in result.tables.items():
+        print(f"  {name}.csv: {len(table)} rows, {len(table.models)} models")
+    if failures:
+        print(f"  {failures} samples left out (see report.md)", file=sys.stderr)
+    print(f"  report: {Path(args.out) / 'report.md'}")
+    return 0
