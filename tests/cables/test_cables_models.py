@@ -248,6 +248,9 @@ def test_vertical_taut_cable_closed_form():
     assert float(f.V) == pytest.approx(stretch + 0.5 * 5.0 * 9.9, rel=1e-13)
     assert float(f.tension_A) == pytest.approx(stretch - 0.5 * 5.0 * 9.9, rel=1e-13)
     assert float(f.dV_dz) == pytest.approx(1e4 / 9.9, rel=1e-13)
+    # lateral stiffness: H grows linearly as B moves sideways
+    side = EC.forward(1e-7, 10.0, 9.9, EA=1e4, w=5.0)
+    assert float(f.dH_dx) == pytest.approx(float(side.H) / 1e-7, rel=1e-9)
 
 
 @pytest.mark.parametrize("z_b", [-15.0, 15.0])
