@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from cases import random_cases
+from cable_cases import random_cases
 
 from cablesag import cables
 from references import lumped_chain, moorpy_ref, mpmath_ref
