@@ -8,15 +8,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-_LABELS = {
-    "trajectory": "trajectory (Fig. 3)",
-    "payload": "payload (Fig. 4)",
-    "poses": "poses (Table I)",
-    "workspace": "workspace (Sec. IV)",
-    "figures": "figures",
-    "report": "report",
-}
-
 
 def register(subparsers: Any) -> None:
     """Add the ``reproduce`` sub-command to the ``cablesag`` parser."""
@@ -75,20 +66,13 @@ def run(args: argparse.Namespace) -> int:
         )
 
         with Progress(
-            TextColumn("{task.description:<22}"),
+            TextColumn("{task.description:<24}"),
             BarColumn(),
             MofNCompleteColumn(),
             TimeElapsedColumn(),
             transient=False,
         ) as bar:
-            tasks: dict[str, Any] = {}
-
-            def on_progress(study: str, done: int, total: int) -> None:
-                if study not in tasks:
-                    tasks[study] = bar.add_task(_LABELS.get(study, study), total=total)
-                bar.update(tasks[study], completed=done, total=total)
-
-            result = reproduce(robot, args.out, on_progress=on_progress, **kwargs)
+            result = reproduce(robot, args.out, progress=bar, **kwargs)
     elapsed = time.perf_counter() - start
     failures = sum(len(t.failures) for t in result.tables.values())
     print(f"{robot.name}: {len(result.files)} files in {args.out} ({elapsed:.1f} s)")

@@ -349,6 +349,7 @@ def plot_sagging_robot(
     fig = style.figure(figsize=(10, 8))
     ax = fig.add_subplot(projection="3d")
     robot3d.draw_robot(ax, robot, position=position, euler=euler, profiles=profiles)
+    ax.view_init(elev=22.0, azim=-58.0)
     if path_points is not None:
         p = np.asarray(path_points, dtype=float)
         ax.plot(

@@ -122,7 +122,7 @@ def pose_table(table: StudyTable, *, models: tuple[str, ...] = PAPER_MODELS) -> 
     for k, name in enumerate(names):
         row = [str(name), _vec(table, ref, k, ("x", "y", "z"))]
         row += [_vec(table, m, k, ("x_reached", "y_reached", "z_reached")) for m in present]
-        row += [f"{100 * table.column('dX', m)[k]:.2f}" for m in present]
+        row += [f"{100 * table.column('dX', m)[k]:.3f}" for m in present]
         row += [f"{table.column('nu_max', ref)[k]:.3f}", f"{table.column('eta_max', ref)[k]:.2e}"]
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"

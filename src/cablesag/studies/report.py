@@ -188,11 +188,11 @@ def findings(tables: dict[str, StudyTable]) -> list[Finding]:
             "accuracy, lower than Simplified_R2 (Fig. 3, Table I).",
             "; ".join(parts) + ". 'Similar' is read here as within a factor 2.",
             _verdict(close_all, close_most),
-            "on CoGiRo the sag shortens the chord-to-length difference only by about "
-            "L nu^2 / 24 (nu_max below ~0.05 gives well under a millimetre), while the neglected "
-            "stretch is several centimetres; both models neglect the stretch, so they err "
-            "alike. hefty-r1 is the slightly worse of the two where its sag correction "
-            "(L0 > chord) adds to the neglected stretch (L0 too long in both).",
+            "the sag adds only about L nu^2 / 24 to a cable's length (hundredths of a "
+            "millimetre at nu = 0.01, a millimetre at nu = 0.05 on a 10 m cable), while the "
+            "stretch both models leave out is several centimetres, so they err alike; "
+            "hefty-r1 is the slightly worse, since its sag correction (L0 above the chord) "
+            "adds to lengths that are already too long.",
         )
     )
 

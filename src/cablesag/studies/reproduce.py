@@ -21,8 +21,13 @@ from cablesag.studies.trajectory import run_trajectory_study
 
 __all__ = ["ReproduceResult", "reproduce"]
 
-#: ``on_progress(study, done, total)``: called as each study advances.
-StudyProgress = Callable[[str, int, int], None]
+_LABELS = {
+    "trajectory": "trajectory (Fig. 3)",
+    "payload": "payload (Fig. 4)",
+    "poses": "poses (Table I)",
+    "figures": "figures",
+    "report": "report",
+}
 
 
 @dataclass
@@ -63,7 +68,7 @@ def reproduce(
     quick: bool = False,
     plots: bool = True,
     workspace: bool = True,
-    on_progress: StudyProgress | None = None,
+    progress: Any = None,
 ) -> ReproduceResult:
     """Run the trajectory, payload, poses and workspace studies and write their results.
 
@@ -79,8 +84,9 @@ def reproduce(
         Write the PNG figures.
     workspace : bool
         Run the workspace study (``cablesag.studies.workspace``).
-    on_progress : callable, optional
-        ``on_progress(study, done, total)`` as each study advances.
+    progress : rich.progress.Progress, optional
+        A running rich progress display: one task is added per study (and handed to the
+        workspace study). None: silent.
 
     Returns
     -------
@@ -89,11 +95,15 @@ def reproduce(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     result = ReproduceResult(out_dir=out)
+    tasks: dict[str, Any] = {}
 
     def tick(study: str) -> Callable[[int, int], None]:
         def report(done: int, total: int) -> None:
-            if on_progress is not None:
-                on_progress(study, done, total)
+            if progress is None:
+                return
+            if study not in tasks:
+                tasks[study] = progress.add_task(_LABELS.get(study, study), total=total)
+            progress.update(tasks[study], completed=done, total=total)
 
         return report
 
@@ -123,9 +133,7 @@ def reproduce(
             result.notes.append("the workspace study is not installed in this version")
         else:
             before = set(out.iterdir())
-            result.workspace = run_workspace_study(
-                robot, out, quick=quick, progress=tick("workspace")
-            )
+            result.workspace = run_workspace_study(robot, out, quick=quick, progress=progress)
             result.files.extend(sorted(set(out.iterdir()) - before))
             result.seconds["workspace"] = time.perf_counter() - start
 
@@ -189,9 +197,9 @@ def _sag_figure(robot: Any, result: ReproduceResult, out: Path) -> Path | None:
     pick = path[int(np.argmin(np.linalg.norm(path - target, axis=1)))]
     mass = float(table.settings["mass"])
     true = sagging_pose(robot, pick, mass=mass)
-    # Exaggerate so that the largest drawn sag is about 4 % of the robot's size.
+    # Exaggerate so that the largest drawn sag is about 8 % of the robot's size.
     size = float(np.max(np.ptp(np.asarray(robot.anchors), axis=0)))
-    scale = float(max(1, round(0.04 * size / max(true.max_sag, 1e-12))))
+    scale = float(max(1, round(0.08 * size / max(true.max_sag, 1e-12))))
     view = sagging_pose(robot, pick, mass=mass, sag_scale=scale)
     where = "waypoint W1" if np.allclose(pick, target) else "sample nearest to waypoint W1"
     return plots.plot_sagging_robot(
