@@ -24,6 +24,8 @@ _LAZY = {
     "load_robot": "cablesag.robot",
     "save_robot": "cablesag.robot",
     "inverse_kinematics": "cablesag.kinematics.inverse",
+    "lengths_by_model": "cablesag.kinematics.inverse",
+    "CableModelValidityWarning": "cablesag.kinematics.inverse",
     "tension_distribution": "cablesag.statics.analysis",
     "forward_statics": "cablesag.kinematics.forward",
     "wrench_feasible": "cablesag.workspace",
