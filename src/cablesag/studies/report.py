@@ -138,11 +138,16 @@ def findings(tables: dict[str, StudyTable]) -> list[Finding]:
             f"median {length:.1f} m, the length of CoGiRo's cables. That is 0.1 mm at "
             "eta ~ 3e-3 (210 kg) but about 1 mm at eta ~ 1e-2 (500-800 kg). The elastic "
             "model's eq. 32, L / (1 + tau/EA), is the exact length of a straight elastic cable "
-            "(every order of R); it only misses the sag's extra length (about nu^2 L / 24, "
-            "micrometres here) and uses the massless analysis' tensions. So hefty-r2 wins at "
-            "light loads and the elastic model at heavy ones; hefty-r3 (order 3) removes the "
-            "truncation and is within micrometres of the reference everywhere. The paper's "
-            "experiments (210 kg) sit where hefty-r2 does win.",
+            "(every order of R); it misses the sag's extra length (about nu^2 L / 24, "
+            "hundredths of a millimetre at these loads) and, mostly, the cable's own weight, "
+            "which its massless tensions leave out: about w L = 6 N per cable, hence "
+            "w L^2 / EA ~ 0.2 mm of stretch whatever the payload (the flat elastic dL of the "
+            "payload figure). So hefty-r2 wins at light loads, where eta^2 L is small, and the "
+            "elastic model at heavy ones; hefty-r3 (order 3) removes the truncation and is "
+            "within micrometres of the reference everywhere. The paper's experiments (210 kg) "
+            "sit where hefty-r2 does win. Around 500 kg the two are within a factor of about "
+            "1.5 and which one wins depends on the pose (at the payload study's point, up to "
+            "the crossover mass above); the paper does not give the path of its Fig. 3.",
         )
     )
 

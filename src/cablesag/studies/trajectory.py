@@ -18,7 +18,7 @@ W5     (0.0, 0.0, 1.0)          back to the centre
 
 Each segment is a rest-to-rest smoothed trapezoidal move (:mod:`cablesag.trajectories`) with
 v_max = 0.5 m/s, a_max = 0.5 m/s^2 and a smoothing time of 0.2 s (jerk 2.5 m/s^3), sampled at
-5 Hz (0.5 Hz with ``quick``). For another robot the waypoints are mapped linearly from
+10 Hz (0.5 Hz with ``quick``). For another robot the waypoints are mapped linearly from
 CoGiRo's frame box to the robot's ``bounds`` and the mass is scaled by the ratio of the
 platform masses.
 """
@@ -61,13 +61,13 @@ COGIRO_WAYPOINTS = np.array(
 V_MAX = 0.5  # [m/s]
 A_MAX = 0.5  # [m/s^2]
 SMOOTHING_TIME = 0.2  # [s]
-RATE = 5.0  # [Hz]
+RATE = 10.0  # [Hz]
 QUICK_RATE = 0.5  # [Hz]
 MASS = 500.0  # [kg]
 
 
 def default_trajectory(robot: Any, *, quick: bool = False) -> Trajectory:
-    """The study's path for ``robot``: the documented loop, sampled at 5 Hz (0.5 Hz quick)."""
+    """The study's path for ``robot``: the documented loop, sampled at 10 Hz (0.5 Hz quick)."""
     scale = 1.0
     if not is_cogiro(robot):
         lo, hi = np.asarray(robot.bounds, dtype=np.float64)
