@@ -25,9 +25,10 @@ def cogiro():
 
 @pytest.fixture(scope="module")
 def tables(cogiro):
+    # The full studies (a few seconds): the bars hold at every sample, not only at a few.
     return {
-        "trajectory": run_trajectory_study(cogiro, quick=True),
-        "payload": run_payload_study(cogiro, quick=True),
+        "trajectory": run_trajectory_study(cogiro),
+        "payload": run_payload_study(cogiro),
         "poses": run_poses_study(cogiro),
     }
 
@@ -36,7 +37,7 @@ def _samples(table):
     return len(table) // len(MODELS)
 
 
-def test_every_sample_and_model_has_a_row(tables):
+def test_every_sample_and_model_has_a_row(cogiro, tables):
     for name, table in tables.items():
         assert not table.failures, (name, table.failures)
         assert table.models == MODELS
@@ -50,12 +51,13 @@ def test_every_sample_and_model_has_a_row(tables):
     assert "mass" in tables["payload"].columns
     assert {"pose", "x", "y", "z"} <= set(tables["poses"].columns)
     assert _samples(tables["poses"]) == 12
-    assert _samples(tables["payload"]) == 4
+    assert _samples(tables["payload"]) == 71
+    assert _samples(tables["trajectory"]) == default_trajectory(cogiro).t.size
 
 
 def test_trajectory_follows_the_documented_path(cogiro, tables):
     t = tables["trajectory"]
-    tr = default_trajectory(cogiro, quick=True)
+    tr = default_trajectory(cogiro)
     np.testing.assert_allclose(t.column("t", "massless"), tr.t)
     xyz = np.column_stack([t.column(c, "massless") for c in "xyz"])
     np.testing.assert_allclose(xyz, tr.position)
