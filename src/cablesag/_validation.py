@@ -28,7 +28,9 @@ def _unit(unit: str) -> str:
     return f" [{unit}]" if unit else ""
 
 
-def as_float_array(name: str, value: ArrayLike, *, unit: str = "", finite: bool = True) -> FloatArray:
+def as_float_array(
+    name: str, value: ArrayLike, *, unit: str = "", finite: bool = True
+) -> FloatArray:
     """Convert ``value`` to a float64 array, refusing text and (by default) non-finite values.
 
     Parameters
@@ -46,8 +48,7 @@ def as_float_array(name: str, value: ArrayLike, *, unit: str = "", finite: bool 
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(
-            f"{name} must be a real number or an array of real numbers{_unit(unit)}, "
-            f"got {value!r}"
+            f"{name} must be a real number or an array of real numbers{_unit(unit)}, got {value!r}"
         ) from exc
     if finite:
         bad = ~np.isfinite(arr)
