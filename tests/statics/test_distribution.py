@@ -130,6 +130,8 @@ def _margin(W: np.ndarray, f: np.ndarray, lo: np.ndarray, up: np.ndarray) -> flo
         bounds=[(None, None)] * m + [(None, 0.5 * (up - lo).min())],
         method="highs",
     )
+    if res.status == 2:  # W t = f has no solution at all
+        return -np.inf
     assert res.status == 0, res.message
     return float(-res.fun)
 
@@ -418,6 +420,30 @@ def test_rank_deficient_W_is_degenerate(cogiro, method):
     assert np.all((res.tensions >= LOWER) & (res.tensions <= UPPER))
     _, _, full = null_space(W, f)
     assert not full
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_rank_deficient_poses_in_a_large_batch(cogiro, method):
+    """The vectorised QR path: degenerate poses are flagged, the others are not disturbed."""
+    W, f = cogiro[0][:40].copy(), cogiro[1][:40]
+    bad = np.zeros(40, dtype=bool)
+    bad[[3, 17, 31]] = True
+    W[3, 5] = W[3, 3]
+    W[17, :, 2] = W[17, :, 1] = 0.0  # two slack cables, then rank 6 needs all six others
+    W[17, 4] = 0.0
+    W[31] = 0.0
+    res = distribute(W, f, LOWER, UPPER, method=method)
+    np.testing.assert_array_equal(res.status[bad], DistributionStatus.DEGENERATE)
+    assert np.all(res.status[~bad] != DistributionStatus.DEGENERATE)
+    assert np.all(np.isfinite(res.tensions)) and np.all(np.isfinite(res.lam))
+    assert np.all((res.tensions >= LOWER) & (res.tensions <= UPPER))
+    for j in np.flatnonzero(~bad)[:6]:
+        one = distribute(W[j], f[j], LOWER, UPPER, method=method)
+        np.testing.assert_allclose(res.tensions[j], one.tensions, rtol=0, atol=1e-9)
+    # The feasibility test falls back to HiGHS where W is rank-deficient.
+    ours = feasible(W, f, LOWER, UPPER)
+    for j in np.flatnonzero(bad):
+        assert ours[j] == (_margin(W[j], f[j], np.full(8, LOWER), np.full(8, UPPER)) > 0)
 
 
 def test_null_space_matches_scipy(cogiro):

@@ -307,6 +307,8 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
         for i in range(n):  # forward substitution with R^T, lower triangular
             acc = rhs[i] - np.einsum("jb,jpb->pb", R[:i, i], X[:i, :p]) if i else rhs[0]
             X[i, :p] = acc / R[i, i]
+    if not qr.rank_ok.all():
+        X[:n, :p] = np.where(qr.rank_ok, X[:n, :p], 0.0)  # keep inf and NaN out of Q
     for j in range(k):
         X[n + j, p + j] = 1.0
     for i in range(len(qr.v) - 1, -1, -1):  # apply Q = H_0 ... H_{n-1}
@@ -320,6 +322,19 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
 
 # --------------------------------------------------------------------------------------------
 # The feasible polygon, batch axis last
+
+
+def _sanitise(
+    tp: FloatArray, N: FloatArray, rank_ok: NDArray[np.bool_]
+) -> tuple[FloatArray, FloatArray]:
+    """Finite stand-ins (t_p = 0, N = the first unit vectors) where W is rank-deficient, so
+    that the vectorised code meets no inf or NaN; those poses are reported DEGENERATE."""
+    if rank_ok.all():
+        return tp, N
+    bad = ~rank_ok
+    tp = np.where(bad, 0.0, tp)
+    N = np.where(bad, np.eye(N.shape[0], N.shape[1])[:, :, None], N)
+    return tp, N
 
 
 def _polygon(
@@ -358,27 +373,31 @@ def _polygon_block(
         N, b_lo, b_up, nrm, fixed_ok = _replace_fixed(N, b_lo, b_up, nrm, fixed, tol)
     inv = 1.0 / nrm
     ux, uy = N[:, 0] * inv, N[:, 1] * inv  # unit normals
-    # Slab i in unit form: lo_i <= u_i . lam <= up_i. Its upper line is p = up_i u_i + s d_i
-    # with d_i = rot90(u_i); the lower line is the same with lo_i.
+    U = np.stack([ux, uy], axis=1)
+    D = np.stack([-uy, ux], axis=1)  # d_i = rot90(u_i), the direction of line i
+    # Slab i in unit form: lo_i <= u_i . lam <= up_i. Its upper line is p = up_i u_i + s d_i;
+    # the lower line is the same with lo_i.
     offs = np.stack([b_up * inv, b_lo * inv])  # (2, m, B): [upper, lower]
     half = 0.5 * (offs[0] - offs[1])
     mid = 0.5 * (offs[0] + offs[1])
     tol_k = tol * inv  # (m, B), the tolerance in the unit form of slab k
-    # Axis order (k, i, B): slab k cutting line i. C = u_k . d_i (sine), G = u_k . u_i.
-    C = uy[:, None] * ux[None] - ux[:, None] * uy[None]
-    G = ux[:, None] * ux[None] + uy[:, None] * uy[None]
+    # Axis order (k, i, B): slab k cutting line i. C = u_k . d_i (a sine), G = u_k . u_i.
+    C = np.einsum("kcb,icb->kib", U, D)
+    G = np.einsum("kcb,icb->kib", U, U)
     diag = np.arange(m)
     with np.errstate(divide="ignore", invalid="ignore"):
-        invC = 1.0 / C
+        invC = np.divide(1.0, C, out=C)
         reach = np.abs(invC)
         parallel = reach >= 1.0 / _PARALLEL_RTOL
         parallel[diag, diag] = False  # a slab never cuts its own lines
         reach *= half[:, None]
         # Line i meets slab k for s in (mid_k - G q_i) / C +- reach.
-        centre = mid[:, None] * invC
         G_C = G * invC
-        s_lo = (centre - reach)[None] - G_C[None] * offs[:, None]
-        s_hi = np.add(s_lo, (2.0 * reach)[None], out=G_C[None] * offs[:, None])
+        start = mid[:, None] * invC
+        start -= reach
+        s_lo = start[None] - G_C[None] * offs[:, None]
+        reach *= 2.0
+        s_hi = s_lo + reach[None]
     s_lo[:, diag, diag] = -np.inf
     s_hi[:, diag, diag] = np.inf
     if parallel.any():
@@ -558,7 +577,7 @@ def feasible(W: ArrayLike, f: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> 
     for c in _chunks(size):
         qr = _factor(Wb[c])
         tp, N = _solve(qr, m, fb[c].T[:, None], null=True)
-        tp = tp[:, 0]
+        tp, N = _sanitise(tp[:, 0], N, qr.rank_ok)
         lo, up = lob[c].T, upb[c].T
         tol = BOUND_RTOL * np.maximum(np.abs(lo).max(axis=0), np.abs(up).max(axis=0))
         with np.errstate(invalid="ignore"):
@@ -664,8 +683,9 @@ def distribute(
         r_mid = fc - np.einsum("bnm,mb->nb", Wc, mid)
         qr = _factor(Wc)
         sols, N = _solve(qr, m, np.stack([fc, r_mid], axis=1), null=True)
-        tp, closed = sols[:, 0], mid + sols[:, 1]
         rank_ok = qr.rank_ok
+        tp, N = _sanitise(sols[:, 0], N, rank_ok)
+        closed = np.where(rank_ok, mid + sols[:, 1], mid)
         all_ok = bool(rank_ok.all())
         status = np.where(rank_ok, 0, _DEGENERATE).astype(np.int8)
 
