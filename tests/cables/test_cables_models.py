@@ -277,6 +277,33 @@ def test_length_within_1e_9_of_the_chord():
             assert float(f.H) == pytest.approx(s.H, rel=1e-9)
 
 
+@pytest.mark.parametrize("name", FORWARD_MODELS)
+def test_length_exactly_the_chord_is_finite_and_silent(name):
+    # inclined, B above A, horizontal, nearly and exactly vertical (up and down), weightless
+    x = np.array([12.0, 12.0, 30.0, 1e-6, 0.0, 0.0, 12.0, 12.0])
+    z = np.array([-5.0, 5.0, 0.0, -10.0, -7.0, 7.0, -5.0, 5.0])
+    w = np.array([0.62784, 2.0, 20.0, 1.0, 1.0, 1.0, 0.0, 0.0])
+    model = cables.model(name)
+    if model.needs_span:
+        x[x == 0.0] = 1e-6
+    L0 = np.hypot(x, z)
+    with np.errstate(all="raise"):  # not a single floating-point warning on the way
+        f = model.forward(x, z, L0, EA=1e5, w=w)
+        g = model.forward(x, z, L0, EA=1e5, w=w, H0=1.01 * f.H + 1.0, V0=f.V)
+    for r in (f, g):
+        for key in ("H", "V", "tension_A", "tension_B", "dH_dx", "dH_dz", "dV_dx", "dV_dz"):
+            assert np.all(np.isfinite(getattr(r, key))), key
+    if name == "elastic-catenary":
+        assert f.converged.all() and g.converged.all()
+        np.testing.assert_allclose(g.H, f.H, rtol=1e-10, atol=1e-10 * np.max(f.tension_B))
+        for i in np.flatnonzero(w > 0):
+            s = mpmath_ref.forward(x[i], z[i], L0[i], 1e5, w[i])
+            assert float(f.H[i]) == pytest.approx(s.H, rel=1e-9, abs=1e-12 * s.tension_B)
+            assert float(f.V[i]) == pytest.approx(s.V, abs=1e-9 * max(s.tension_A, s.tension_B))
+        # weightless and straight: no stretch, no force
+        np.testing.assert_array_equal(f.H[w == 0], 0.0)
+
+
 def test_very_slack_and_b_above_a():
     for x, z in ((10.0, 8.0), (10.0, -8.0), (0.5, 18.0)):
         L0 = 1.5 * np.hypot(x, z)
@@ -392,6 +419,44 @@ def test_warm_start_cuts_iterations():
     np.testing.assert_allclose(warm.H, again.H, rtol=1e-10)
     assert warm.iterations.mean() < cold.iterations.mean()
     assert warm.iterations.mean() < 3.2 and warm.iterations.max() <= 4
+
+
+def test_warm_start_from_a_slack_state_towards_a_taut_one():
+    # The forces of a slack state (H ~ 70 N) as the start of a cable that has become taut: Newton
+    # from there runs away; the solver must go back to its own start and converge.
+    x, z, L0, EA, w = 9.130954975912939, -4.518562819719968, 10.124515151252753, 287178.5, 0.62784
+    f = EC.forward(x, z, L0, EA=EA, w=w, H0=69.545, V0=-30.081)
+    s = mpmath_ref.forward(x, z, L0, EA, w)
+    assert bool(f.converged)
+    assert float(f.H) == pytest.approx(s.H, rel=1e-9)
+    assert float(f.V) == pytest.approx(s.V, abs=1e-9 * max(s.tension_A, s.tension_B))
+    assert int(f.iterations) <= int(EC.forward(x, z, L0, EA=EA, w=w).iterations) + 2
+
+
+@pytest.mark.parametrize("start", ["slack", "taut", "wild"])
+def test_any_warm_start_converges_to_the_cold_solution(start):
+    rng = np.random.default_rng(12)
+    n = 400
+    x, z = rng.uniform(0.05, 30.0, n), rng.uniform(-20.0, 20.0, n)
+    EA = 10.0 ** rng.uniform(4.0, 7.0, n)
+    w = 10.0 ** rng.uniform(np.log10(0.05), np.log10(20.0), n)
+    L0 = np.hypot(x, z) * rng.uniform(0.97, 1.2, n)
+    cold = EC.forward(x, z, L0, EA=EA, w=w)
+    if start == "slack":  # the forces of the same cable 10 % longer
+        other = EC.forward(x, z, 1.1 * L0, EA=EA, w=w)
+        H0, V0 = other.H, other.V
+    elif start == "taut":  # 2 % shorter
+        other = EC.forward(x, z, 0.98 * L0, EA=EA, w=w)
+        H0, V0 = other.H, other.V
+    else:  # H off by up to a factor 1000 either way, V of either sign
+        H0 = cold.H * 10.0 ** rng.uniform(-3.0, 3.0, n)
+        V0 = cold.V * rng.uniform(-3.0, 3.0, n)
+    warm = EC.forward(x, z, L0, EA=EA, w=w, H0=H0, V0=V0)
+    assert warm.converged.all()
+    np.testing.assert_allclose(warm.H, cold.H, rtol=1e-10)
+    np.testing.assert_allclose(warm.V, cold.V, rtol=0, atol=1e-10 * np.max(cold.tension_B))
+    # a start that does not help costs a few steps more than the cold start, never many
+    assert warm.iterations.max() <= cold.iterations.max() + 4
 
 
 def test_indicators():

@@ -253,12 +253,13 @@ class ElasticCatenary(CableModel):
         if idx.size:
             xb, zb, l0, ea, ww = x_b[idx], z_b[idx], L0[idx], EA[idx], w[idx]
             h, v = initial_guess(xb, zb, l0, ea, ww)
+            given = None
             if guess is not None:
                 g_h, g_v = guess[0].reshape(-1)[idx], guess[1].reshape(-1)[idx]
                 given = (g_h > 0) & np.isfinite(g_h) & np.isfinite(g_v)
                 h = np.where(given, g_h, h)
                 v = np.where(given, g_v, v)
-            h, v, it, ok, comp = _newton(xb, zb, l0, ea, ww, h, v, tol, max_iter)
+            h, v, it, ok, comp = _newton(xb, zb, l0, ea, ww, h, v, tol, max_iter, given)
             H[idx], V[idx], iters[idx] = h, v, it
             status[idx] = np.where(ok, CONVERGED, MAX_ITER)
             c11, c12, c22 = comp
@@ -345,8 +346,14 @@ class ElasticCatenary(CableModel):
         return np.maximum(z_b / x_b * xs - zs, 0.0)
 
 
-def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter):
-    """Newton on (log H, V) for the elements given; only unconverged ones are evaluated."""
+def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
+    """Newton on (log H, V) for the elements given; only unconverged ones are evaluated.
+
+    ``warm`` (bool, per element) marks starts given by the caller. Such an element goes back
+    once to the model's own start when its Newton steps stop contracting (a step damped by the
+    trust region, or not at most half the previous one): a guess outside the region where
+    Newton converges, e.g. the forces of a slack state for a cable that has become taut.
+    """
     n = x_b.size
     iters = np.zeros(n, dtype=np.int64)
     ok = np.zeros(n, dtype=bool)
@@ -355,6 +362,8 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter):
     c22 = np.zeros(n)
     H = H.copy()
     V = V.copy()
+    warm = np.zeros(n, dtype=bool) if warm is None else warm.copy()
+    last = np.full(n, np.inf)  # size of each element's previous step
     act = np.arange(n)
     for _ in range(max_iter):
         if act.size == 0:
@@ -384,11 +393,19 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter):
         at_rounding = (np.abs(rx) <= 8 * _EPS * x_b[act]) & (np.abs(rz) <= 8 * _EPS * zscale)
         done = small_step | at_rounding
         good = np.isfinite(h_new) & np.isfinite(v_new) & (h_new > 0)
-        upd = ~at_rounding & good
+        step = np.maximum(np.abs(du), np.abs(dv) / scale)
+        lost = warm[act] & ~done & (~good | (damp < 1.0) | ~(step <= 0.5 * last[act]))
+        last[act] = step
+        upd = ~at_rounding & good & ~lost
         H[act[upd]] = h_new[upd]
         V[act[upd]] = v_new[upd]
+        if lost.any():
+            back = act[lost]
+            H[back], V[back] = initial_guess(x_b[back], z_b[back], L0[back], EA[back], w[back])
+            warm[back] = False
+            last[back] = np.inf
         ok[act[done]] = True
-        act = act[~done & good]
+        act = act[~done & (good | lost)]
     return H, V, iters, ok, (c11, c12, c22)
 
 

@@ -122,6 +122,8 @@ class Hefty(CableModel):
         zero = H == 0.0
         Hs = np.where(zero, 1.0, H)
         _, l_x, l_z, l_h = hefty_length(x_b, z_b, Hs, EA, w, self.order)
+        # where H = 0 (weightless order 1: L0 does not depend on H) the quotients are unused
+        l_h = np.where(zero, 1.0, l_h)
         dh_dx = np.where(zero, 0.0, -l_x / l_h)
         dh_dz = np.where(zero, 0.0, -l_z / l_h)
         V = np.where(zero, 0.0, H * z_b / x_b + 0.5 * w * chord)
