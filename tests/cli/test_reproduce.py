@@ -54,6 +54,9 @@ def test_figures_and_report(results):
     for heading in ("## Findings", "## Table I, simulated", "## Workspace", "## Samples left out"):
         assert heading in report
     assert "quick run" in report
+    # The workspace study's outputs and its finding in the report.
+    assert (results / "workspace.csv").exists()
+    assert "valid workspace shrinks" in report
     assert "*Paper:*" in report and "*Ours:*" in report and "*Why:*" in report
 
 

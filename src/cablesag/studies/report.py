@@ -86,12 +86,21 @@ def _studies(tables: dict[str, StudyTable]) -> list[tuple[str, StudyTable]]:
     return [(n, t) for n, t in tables.items() if len(t) and "hefty-r2" in t.models]
 
 
-def findings(tables: dict[str, StudyTable]) -> list[Finding]:
-    """The paper's findings, each set beside our numbers, from the study tables."""
+def findings(tables: dict[str, StudyTable], workspace: Any = None) -> list[Finding]:
+    """The paper's findings, each set beside our numbers, from the study tables.
+
+    Parameters
+    ----------
+    tables : dict of StudyTable
+        The trajectory, payload and poses tables (any of them).
+    workspace : WorkspaceStudy, optional
+        The workspace study's result, for the finding on the valid workspace (Sec. IV).
+    """
     out: list[Finding] = []
     studies = _studies(tables)
+    ws = _workspace_finding(workspace)
     if not studies:
-        return out
+        return [ws] if ws is not None else out
 
     # 1. hefty-r2 gives the best accuracy (Fig. 3, Fig. 4, Table I).
     parts, best_all, best_some = [], True, False
@@ -365,7 +374,46 @@ def findings(tables: dict[str, StudyTable]) -> list[Finding]:
                 "target to solver precision, the self-check of the whole chain.",
             )
         )
+    if ws is not None:
+        out.append(ws)
     return out
+
+
+def _workspace_finding(workspace: Any) -> Finding | None:
+    """Sec. IV: the valid part of the simplified WFW shrinks as nu_min falls."""
+    sweep = getattr(workspace, "sweep", None)
+    if sweep is None:
+        return None
+    nu = np.asarray(sweep.nu_min, dtype=float)
+    valid = np.asarray(sweep.size("valid"), dtype=float)  # (masses, nu_min)
+    simplified = np.asarray(sweep.size("simplified"), dtype=float)
+    masses = np.asarray(sweep.masses, dtype=float)
+    order = np.argsort(nu)[::-1]  # nu_min falling
+    steps = np.diff(valid[:, order], axis=1)
+    shrinks = steps <= 0
+    k = int(np.argmin(np.abs(masses - np.median(masses))))
+    share = valid[k, order] / np.where(simplified[k] > 0, simplified[k], np.nan)
+    ours = (
+        f"at {masses[k]:g} kg the valid part of the simplified WFW is "
+        + ", ".join(
+            f"{100 * f:.0f} % at nu_min = {nu[j]:g}" for f, j in zip(share, order, strict=True)
+        )
+        + f"; it never grows as nu_min falls at {int(np.all(shrinks, axis=1).sum())}/"
+        f"{masses.size} masses from {masses.min():g} to {masses.max():g} kg "
+        "(table in the Workspace section)"
+    )
+    return Finding(
+        "the simplified model's valid workspace shrinks as its validity bound tightens",
+        "for eq. 20 to hold, H >= w x_b / nu_min (eq. 22, 25); with a fixed tau_max the part "
+        "of the WFW where the simplified model is valid shrinks as tau_min = w x_b / nu_min "
+        "grows, i.e. as nu_min falls (Sec. IV).",
+        ours + ".",
+        _verdict(bool(shrinks.all()), bool(shrinks.mean() > 0.5)),
+        "raising every cable's lower bound to w x_b / nu_min removes first the poses with long, "
+        "flat, lightly loaded cables (large x_b, small H), the outer and lower parts of the "
+        "workspace; a heavier payload raises every H and so widens the valid part, until the "
+        "tension limits make the WFW itself shrink.",
+    )
 
 
 def _stats_table(tables: dict[str, StudyTable]) -> str:
@@ -455,7 +503,7 @@ def write_report(result: Any, robot: Any, path: str | Path, *, quick: bool = Fal
         _run_table(result),
         "## Findings\n",
     ]
-    for k, f in enumerate(findings(tables), start=1):
+    for k, f in enumerate(findings(tables, getattr(result, "workspace", None)), start=1):
         text.append(f.markdown(k))
     text.append("## Numbers per study and model\n")
     text.append(_stats_table(tables))

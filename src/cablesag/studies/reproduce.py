@@ -25,6 +25,7 @@ _LABELS = {
     "trajectory": "trajectory (Fig. 3)",
     "payload": "payload (Fig. 4)",
     "poses": "poses (Table I)",
+    "workspace": "workspace (Sec. IV)",
     "figures": "figures",
     "report": "report",
 }
@@ -85,8 +86,7 @@ def reproduce(
     workspace : bool
         Run the workspace study (``cablesag.studies.workspace``).
     progress : rich.progress.Progress, optional
-        A running rich progress display: one task is added per study (and handed to the
-        workspace study). None: silent.
+        A running rich progress display: one task is added per study. None: silent.
 
     Returns
     -------
@@ -133,7 +133,9 @@ def reproduce(
             result.notes.append("the workspace study is not installed in this version")
         else:
             before = set(out.iterdir())
-            result.workspace = run_workspace_study(robot, out, quick=quick, progress=progress)
+            result.workspace = run_workspace_study(
+                robot, out, quick=quick, progress=tick("workspace")
+            )
             result.files.extend(sorted(set(out.iterdir()) - before))
             result.seconds["workspace"] = time.perf_counter() - start
 
