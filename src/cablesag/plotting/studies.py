@@ -349,7 +349,8 @@ def plot_sagging_robot(
     fig = style.figure(figsize=(10, 8))
     ax = fig.add_subplot(projection="3d")
     robot3d.draw_robot(ax, robot, position=position, euler=euler, profiles=profiles)
-    ax.view_init(elev=22.0, azim=-58.0)
+    ax.set_proj_type("ortho")  # no perspective: the near exit points do not look low
+    ax.view_init(elev=12.0, azim=-62.0)
     if path_points is not None:
         p = np.asarray(path_points, dtype=float)
         ax.plot(
