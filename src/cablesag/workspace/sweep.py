@@ -47,9 +47,11 @@ __all__ = [
     "ANALYSES",
     "REGIONS",
     "Requirements",
+    "ValiditySweep",
     "WorkspaceResult",
     "compute_workspace",
     "evaluate_chunk",
+    "validity_sweep",
     "wrench_feasible",
 ]
 
@@ -57,7 +59,7 @@ ANALYSES = ("simplified", "massless")
 REGIONS = ("massless", "simplified", "valid")
 # Points per chunk of the in-process sweep: keeps the temporaries in cache (about 2 MB each).
 CHUNK_SIZE = 4096
-# Points per Dask task (a whole number of chunks, so that the results match bit for bit).
+# Most chunks per Dask task (a whole number of chunks, so that the results match bit for bit).
 TASK_CHUNKS = 32
 
 # Internal keys: (analysis, with the validity limits).
@@ -96,10 +98,25 @@ class Requirements:
     eta_max: float | None
     keys: tuple[str, ...]
     margins: bool
+    nu_min_sweep: tuple[float, ...] = ()
+
+
+def _key(key: str, req: Requirements) -> tuple[str, float | None, float | None]:
+    """(analysis, nu_min, eta_max) of an internal key; ``"valid#k"`` uses ``nu_min_sweep[k]``."""
+    if key.startswith("valid#"):
+        return "simplified", req.nu_min_sweep[int(key[6:])], req.eta_max
+    analysis, limited = _KEYS[key]
+    if limited:
+        return analysis, req.nu_min, req.eta_max
+    return analysis, None, None
 
 
 def _limits(
-    robot: Any, cab: kernel.CableArrays, analysis: str, req: Requirements
+    robot: Any,
+    cab: kernel.CableArrays,
+    analysis: str,
+    nu_min: float | None,
+    eta_max: float | None,
 ) -> tuple[FloatArray, FloatArray]:
     """Bounds raised (nu_min) and lowered (eta_max) to the validity limits, shape (m, n)."""
     w, EA = robot.w[:, None], robot.EA[:, None]
@@ -107,19 +124,19 @@ def _limits(
     upper = np.broadcast_to(robot.tension_max[:, None], cab.L.shape)
     if analysis == "massless":
         # H = t x_b / L, so nu = w x_b / H <= nu_min is t >= w L / nu_min.
-        if req.nu_min is not None:
-            lower = np.maximum(lower, w * cab.L / req.nu_min)
-        if req.eta_max is not None:
-            upper = np.minimum(upper, req.eta_max * EA)
+        if nu_min is not None:
+            lower = np.maximum(lower, w * cab.L / nu_min)
+        if eta_max is not None:
+            upper = np.minimum(upper, eta_max * EA)
         return lower, upper
     x_b = np.where(cab.x_b < kernel.X_B_MIN, 1.0, cab.x_b)
-    if req.nu_min is not None:
-        lower = np.maximum(lower, w * x_b / req.nu_min)
-    if req.eta_max is not None:
+    if nu_min is not None:
+        lower = np.maximum(lower, w * x_b / nu_min)
+    if eta_max is not None:
         # Largest H with sqrt(H^2 + (a H + c)^2) <= T, a = |z_b| / x_b, c = w L / 2.
         a = np.abs(cab.z_b) / x_b
         c = 0.5 * w * cab.L
-        T = req.eta_max * EA
+        T = eta_max * EA
         k = 1.0 + a * a
         disc = k * T * T - c * c
         h_eta = np.where(disc >= 0, (np.sqrt(np.maximum(disc, 0.0)) - a * c) / k, -1.0)
@@ -145,7 +162,7 @@ def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, 
     n = com.shape[0]
     masks = {key: np.ones(n, dtype=bool) for key in req.keys}
     margins = {key: np.full(n, np.inf) for key in req.keys} if req.margins else {}
-    analyses = sorted({_KEYS[key][0] for key in req.keys})
+    analyses = sorted({_key(key, req)[0] for key in req.keys})
     for euler in req.euler:
         R = geometry.rotation_from_euler(euler)
         w_ext = geometry.external_wrench(robot, euler, mass=req.mass)
@@ -160,11 +177,11 @@ def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, 
             N, T, singular = kernel.null_space(A, f)
             excluded = singular if excluded is None else excluded | singular
             for key in req.keys:
-                name, limited = _KEYS[key]
+                name, nu_min, eta_max = _key(key, req)
                 if name != analysis:
                     continue
-                if limited:
-                    lower, upper = _limits(robot, cab, analysis, req)
+                if nu_min is not None or eta_max is not None:
+                    lower, upper = _limits(robot, cab, analysis, nu_min, eta_max)
                 else:
                     lower, upper = robot.tension_min[:, None], robot.tension_max[:, None]
                 res = kernel.check(N, T, lower, upper, margin=req.margins, excluded=excluded)
@@ -218,7 +235,9 @@ def _sweep(
         if scheduler is not None:
             from cablesag.workspace import cluster
 
-            size = CHUNK_SIZE * TASK_CHUNKS
+            # At least ~16 tasks when the sweep allows it, so that every worker gets some.
+            n_chunks = -(-total // CHUNK_SIZE)
+            size = CHUNK_SIZE * max(1, min(TASK_CHUNKS, n_chunks // 16))
             for start, stop, part in cluster.map_ranges(robot, req, source, total, size, scheduler):
                 for key, value in part.items():
                     out[key][start:stop] = value
@@ -309,6 +328,7 @@ def _requirements(
     eta_max: float | None,
     keys: tuple[str, ...],
     margins: bool,
+    nu_min_sweep: tuple[float, ...] = (),
 ) -> Requirements:
     if getattr(robot, "dof", 6) != 6:
         raise ValueError(f"the workspace sweeps need a 6-DOF robot, got dof={robot.dof}")
@@ -327,6 +347,7 @@ def _requirements(
         eta_max=_positive_or_none("eta_max", eta_max),
         keys=keys,
         margins=margins,
+        nu_min_sweep=nu_min_sweep,
     )
 
 
@@ -395,7 +416,7 @@ def wrench_feasible(
     --------
     >>> import cablesag
     >>> robot = cablesag.load_robot("cogiro")
-    >>> cablesag.wrench_feasible(robot, [[0.0, 0.0, 1.0], [6.9, 4.9, 4.5]], mass=200.0).tolist()
+    >>> cablesag.wrench_feasible(robot, [[0.0, 0.0, 1.0], [6.5, 0.0, 4.8]], mass=200.0).tolist()
     [True, False]
     """
     check_choice("analysis", analysis, ANALYSES)
@@ -614,4 +635,160 @@ def compute_workspace(
         wrenches=req.wrenches,
         nu_min=req.nu_min,
         eta_max=req.eta_max,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ValiditySweep:
+    """How the valid part of the workspace shrinks as nu_min falls or the payload grows.
+
+    Attributes
+    ----------
+    robot_name : str
+    masses : ndarray, shape (M,)
+        Total moving masses [kg].
+    nu_min : ndarray, shape (K,)
+        Validity limits of eq. 21 / 25 [-].
+    eta_max : float or None
+        Upper limit of eta applied to every valid region.
+    count_massless, count_simplified : ndarray of int, shape (M,)
+        Grid points in the massless and simplified wrench-feasible workspaces.
+    count_valid : ndarray of int, shape (M, K)
+        Grid points in the simplified workspace within the limits (mass, nu_min).
+    cell : float
+        Volume of a grid cell [m^3], or its area [m^2] for a single top-view slice.
+    unit : str
+        ``"m^3"`` or ``"m^2"``.
+    points : int
+        Points of the grid.
+    """
+
+    robot_name: str
+    masses: FloatArray
+    nu_min: FloatArray
+    eta_max: float | None
+    count_massless: NDArray[np.int64]
+    count_simplified: NDArray[np.int64]
+    count_valid: NDArray[np.int64]
+    cell: float
+    unit: str
+    points: int
+
+    def size(self, region: str) -> FloatArray:
+        """Volume (or area) of ``"massless"``, ``"simplified"`` (M,) or ``"valid"`` (M, K)."""
+        check_choice("region", region, REGIONS)
+        counts = {
+            "massless": self.count_massless,
+            "simplified": self.count_simplified,
+            "valid": self.count_valid,
+        }[region]
+        return np.asarray(counts * self.cell, dtype=np.float64)
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per (mass, nu_min): the sizes of the three regions and the valid share."""
+        out = []
+        for i, mass in enumerate(self.masses):
+            for k, nu in enumerate(self.nu_min):
+                s = int(self.count_simplified[i])
+                out.append(
+                    {
+                        "mass": float(mass),
+                        "nu_min": float(nu),
+                        f"massless_{self.unit}": float(self.count_massless[i] * self.cell),
+                        f"simplified_{self.unit}": float(s * self.cell),
+                        f"valid_{self.unit}": float(self.count_valid[i, k] * self.cell),
+                        "valid_share_of_simplified": float(self.count_valid[i, k] / s)
+                        if s
+                        else 0.0,
+                    }
+                )
+        return out
+
+
+def _cell(grid: Grid) -> tuple[float, str]:
+    if grid.z.size == 1:
+        return grid.cell_area, "m^2"
+    return grid.cell_volume, "m^3"
+
+
+def validity_sweep(
+    robot: Any,
+    grid: Grid,
+    *,
+    nu_min: ArrayLike,
+    mass: ArrayLike | None = None,
+    eta_max: float | None = None,
+    euler: ArrayLike = (0.0, 0.0, 0.0),
+    wrench_box: ArrayLike | None = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    progress: ProgressLike = False,
+) -> ValiditySweep:
+    """Sizes of the three regions for several payloads and several nu_min, in one pass per mass.
+
+    Each grid point's equilibrium is factorised once per mass and reused for every nu_min.
+
+    Parameters
+    ----------
+    robot : Robot
+    grid : Grid
+        Evenly spaced in x and y, and in z unless it has a single height.
+    nu_min : array_like, shape (K,)
+        Validity limits [-], > 0.
+    mass : array_like, shape (M,), optional
+        Total moving masses [kg]; default the platform's alone.
+    eta_max, euler, wrench_box, scheduler, workers, progress
+        As in `compute_workspace`.
+
+    Returns
+    -------
+    ValiditySweep
+    """
+    if not isinstance(grid, Grid):
+        raise ValueError(f"grid must be a Grid (see make_grid), got {type(grid).__name__}")
+    nus = np.atleast_1d(as_float_array("nu_min", nu_min))
+    if nus.ndim != 1 or nus.size == 0:
+        raise ValueError(f"nu_min must be a non-empty 1-D sequence, got shape {nus.shape}")
+    require_positive("nu_min", nus)
+    masses = np.atleast_1d(as_float_array("mass", robot.mass if mass is None else mass, unit="kg"))
+    if masses.ndim != 1 or masses.size == 0:
+        raise ValueError(f"mass must be a non-empty 1-D sequence [kg], got shape {masses.shape}")
+    require_positive("mass", masses, unit="kg")
+    cell, unit = _cell(grid)
+    keys = ("massless", "simplified", *(f"valid#{k}" for k in range(nus.size)))
+    counts = np.zeros((masses.size, len(keys)), dtype=np.int64)
+    with progress_reporter(progress, grid.size * masses.size, "validity sweep") as advance:
+        for i, m in enumerate(masses):
+            req = _requirements(
+                robot,
+                euler=euler,
+                mass=float(m),
+                wrench_box=wrench_box,
+                nu_min=None,
+                eta_max=eta_max,
+                keys=keys,
+                margins=False,
+                nu_min_sweep=tuple(nus.tolist()),
+            )
+            out = _sweep(
+                robot,
+                req,
+                grid,
+                scheduler=scheduler,
+                progress=advance,
+                description="",
+                workers=workers,
+            )
+            counts[i] = [int(out[k].sum()) for k in keys]
+    return ValiditySweep(
+        robot_name=getattr(robot, "name", ""),
+        masses=masses,
+        nu_min=nus,
+        eta_max=req.eta_max,
+        count_massless=counts[:, 0],
+        count_simplified=counts[:, 1],
+        count_valid=counts[:, 2:],
+        cell=cell,
+        unit=unit,
+        points=grid.size,
     )

@@ -1,0 +1,282 @@
+"""``cablesag workspace``: the wrench-feasible workspace on a grid, with validity maps."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+_EPILOG = (
+    "Regions: massless WFW (massless cables, bounds on tensions), simplified WFW (eq. 23, "
+    "bounds on H) and its valid part (H >= w x_b / nu_min per cable, eq. 25, and with "
+    "--eta-max the larger end tension below eta_max EA). Positions are those of the "
+    "platform's centre of mass. Outputs in --out: workspace.npz or workspace.csv (the grid "
+    "with masks and margins), workspace_slices.png, workspace_3d.png, summary.json and "
+    "summary.md. Exit status: 0 on success, 2 on bad input."
+)
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``workspace`` sub-command to the ``cablesag`` parser."""
+    p = subparsers.add_parser(
+        "workspace",
+        help="wrench-feasible workspace on a grid, and where the simplified model is valid",
+        description=(
+            "Sweep a grid of centre-of-mass positions and map the massless and simplified "
+            "wrench-feasible workspaces and the part of the latter where the simplified "
+            "cable model is valid (Sec. IV of Nguyen et al. 2013). Runs in process on every "
+            "core, or on a Dask cluster with --scheduler."
+        ),
+        epilog=_EPILOG,
+    )
+    p.add_argument(
+        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
+    )
+    p.add_argument(
+        "--mass",
+        type=float,
+        default=None,
+        metavar="KG",
+        help="total moving mass at the centre of mass [kg] (default: the robot's platform)",
+    )
+    p.add_argument(
+        "--bounds",
+        nargs=6,
+        type=float,
+        metavar=("XMIN", "YMIN", "ZMIN", "XMAX", "YMAX", "ZMAX"),
+        help="box of the grid [m] (default: the robot's workspace box)",
+    )
+    for axis in "xyz":
+        p.add_argument(
+            f"--{axis}-range",
+            nargs=2,
+            type=float,
+            metavar=("MIN", "MAX"),
+            help=f"range of {axis} [m], overriding that axis of --bounds",
+        )
+    p.add_argument(
+        "--step",
+        nargs="+",
+        type=float,
+        default=[0.25],
+        metavar="M",
+        help="grid step [m]: one value, or one per axis x y z (default: 0.25)",
+    )
+    p.add_argument(
+        "--z",
+        nargs="+",
+        type=float,
+        default=None,
+        metavar="Z",
+        help="heights of top-view slices [m]: the grid is made of these slices only",
+    )
+    p.add_argument(
+        "--euler",
+        nargs=3,
+        type=float,
+        metavar=("A", "B", "C"),
+        default=(0.0, 0.0, 0.0),
+        help="platform orientation, intrinsic X-Y-Z Euler angles [rad, or deg with --degrees]",
+    )
+    p.add_argument("--degrees", action="store_true", help="--euler is in degrees")
+    p.add_argument(
+        "--nu-min",
+        type=float,
+        default=0.02,
+        metavar="NU",
+        help="validity limit nu = w x_b / H <= NU (eq. 21, 25) (default: 0.02)",
+    )
+    p.add_argument(
+        "--eta-max",
+        type=float,
+        default=None,
+        metavar="ETA",
+        help="validity limit eta = tension / EA <= ETA (eq. 36) (default: none)",
+    )
+    p.add_argument(
+        "--wrench-box",
+        nargs=12,
+        type=float,
+        default=None,
+        metavar="W",
+        help="extra wrenches to withstand: lower FX FY FZ MX MY MZ then upper [N, N m], "
+        "moments about the platform origin (checked at the box vertices)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("cablesag-workspace"),
+        metavar="DIR",
+        help="folder for the results (default: ./cablesag-workspace/)",
+    )
+    p.add_argument(
+        "--format", choices=("npz", "csv"), default="npz", help="grid file format (default: npz)"
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run on Dask: a scheduler address (tcp://host:8786) or 'local' for a LocalCluster",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, metavar="N", help="threads in process (default: cores)"
+    )
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG maps")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def _grid(args: argparse.Namespace, robot: Any) -> Any:
+    from cablesag.workspace import make_grid
+
+    if args.bounds is not None:
+        box = np.array(args.bounds, dtype=np.float64).reshape(2, 3)
+    elif robot.bounds is not None:
+        box = np.array(robot.bounds, dtype=np.float64)
+    else:  # pragma: no cover - robots always carry a box
+        raise ValueError("--bounds is needed: the robot has no workspace box")
+    for k, axis in enumerate("xyz"):
+        value = getattr(args, f"{axis}_range")
+        if value is not None:
+            box[:, k] = value
+    if len(args.step) not in (1, 3):
+        raise ValueError(f"--step takes one value or three (x y z) [m], got {args.step}")
+    return make_grid(box, args.step if len(args.step) == 3 else args.step[0], z=args.z)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Sweep the workspace for parsed arguments; returns the exit status."""
+    import cablesag
+    from cablesag.workspace import compute_workspace
+
+    robot = cablesag.load_robot(args.robot)
+    grid = _grid(args, robot)
+    euler = np.deg2rad(args.euler) if args.degrees else np.asarray(args.euler, dtype=float)
+    box = None if args.wrench_box is None else np.reshape(args.wrench_box, (2, 6))
+    result = compute_workspace(
+        robot,
+        grid,
+        euler=euler,
+        mass=args.mass,
+        nu_min=args.nu_min,
+        eta_max=args.eta_max,
+        wrench_box=box,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    files = [write_grid(result, out / f"workspace.{args.format}")]
+    if not args.no_plots:
+        from cablesag.plotting.workspace import plot_regions_3d, plot_slices
+
+        plot_slices(result, out / "workspace_slices.png", anchors=robot.anchors)
+        files.append(out / "workspace_slices.png")
+        if grid.z.size > 1:
+            plot_regions_3d(result, out / "workspace_3d.png", anchors=robot.anchors)
+            files.append(out / "workspace_3d.png")
+    summary = result.summary()
+    if args.z is not None:
+        summary.pop("volume_m3", None)  # chosen slices: areas per height, not a volume
+    summary["grid"] = {"shape": list(grid.shape), "bounds": _box(grid)}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "summary.md").write_text(summary_markdown(summary))
+    files += [out / "summary.json", out / "summary.md"]
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(summary_markdown(summary), end="")
+        print("\nWrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
+def _box(grid: Any) -> list[list[float]]:
+    return [
+        [float(grid.x[0]), float(grid.y[0]), float(grid.z[0])],
+        [float(grid.x[-1]), float(grid.y[-1]), float(grid.z[-1])],
+    ]
+
+
+def write_grid(result: Any, path: Path) -> Path:
+    """Write the swept points with masks and margins as NPZ (axes and arrays) or CSV (rows)."""
+    regions = ("massless", "simplified", "valid")
+    if path.suffix == ".npz":
+        arrays: dict[str, Any] = {
+            "x": result.grid.x,
+            "y": result.grid.y,
+            "z": result.grid.z,
+            "shape": np.array(result.grid.shape),
+        }
+        for r in regions:
+            arrays[r] = result.mask_grid(r)
+            if result.margins:
+                arrays[f"margin_{r}"] = result.margins[r].reshape(result.grid.shape)
+        np.savez_compressed(path, **arrays)
+        return path
+    points = result.grid.points
+    cols = [points[:, 0], points[:, 1], points[:, 2]]
+    header = ["x", "y", "z"]
+    for r in regions:
+        cols.append(result.mask(r).astype(int))
+        header.append(r)
+    fmt = ["%.6g"] * 3 + ["%d"] * 3
+    if result.margins:
+        for r in regions:
+            cols.append(result.margins[r])
+            header.append(f"margin_{r}")
+            fmt.append("%.6g")
+    np.savetxt(
+        path, np.column_stack(cols), delimiter=",", header=",".join(header), comments="", fmt=fmt
+    )
+    return path
+
+
+def summary_markdown(summary: dict[str, Any]) -> str:
+    """A short Markdown summary of a workspace sweep."""
+    limits = []
+    if summary.get("nu_min") is not None:
+        limits.append(f"nu_min = {summary['nu_min']:g}")
+    if summary.get("eta_max") is not None:
+        limits.append(f"eta_max = {summary['eta_max']:g}")
+    names = {
+        "massless": "massless WFW",
+        "simplified": "simplified WFW",
+        "valid": "simplified WFW, valid",
+    }
+    volume = summary.get("volume_m3")
+    lines = [
+        f"# Wrench-feasible workspace of {summary['robot']}",
+        "",
+        f"{summary['points']} grid points (centre of mass), total mass {summary['mass_kg']:g} kg, "
+        f"{summary['orientations']} orientation(s), {summary['wrenches']} required wrench(es); "
+        f"validity: {', '.join(limits) or 'none'}.",
+        "",
+        "| region | points |" + (" volume [m^3] |" if volume else ""),
+        "|---|---|" + ("---|" if volume else ""),
+    ]
+    for r, label in names.items():
+        lines.append(
+            f"| {label} | {summary['count'][r]} |" + (f" {volume[r]:.2f} |" if volume else "")
+        )
+    areas = summary.get("area_m2")
+    if areas and len(summary.get("z_m", [])) <= 12:
+        lines += [
+            "",
+            "| z [m] | " + " | ".join(f"{names[r]} [m^2]" for r in names) + " |",
+            "|---|" + "---|" * len(names),
+        ]
+        for k, z in enumerate(summary["z_m"]):
+            lines.append(f"| {z:g} | " + " | ".join(f"{areas[r][k]:.2f}" for r in names) + " |")
+    lines += [
+        "",
+        f"Valid share of the simplified WFW: {100 * summary['valid_share_of_simplified']:.1f} %. "
+        f"Points in the simplified WFW only: {summary['count_simplified_only']}; "
+        f"in the massless WFW only: {summary['count_massless_only']}.",
+        "",
+    ]
+    return "\n".join(lines)
