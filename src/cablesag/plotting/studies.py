@@ -52,7 +52,7 @@ ANALYSIS_ROWS = {
     "hefty-r2": "simplified analysis (hefty models)",
     "exact": "exact analysis",
 }
-_FLOOR = 1e-12  # [m] values below are drawn at this level on log axes
+_FLOOR = 1e-9  # [m] values below (solver precision) are drawn at this level on log axes
 _F = TypeVar("_F", bound=Callable[..., Path])
 
 
@@ -67,8 +67,8 @@ def _styled(func: _F) -> _F:
     return wrapper  # type: ignore[return-value]
 
 
-def _log_positive(values: np.ndarray) -> np.ndarray:
-    return np.maximum(np.asarray(values, dtype=float), _FLOOR)
+def _log_positive(values: np.ndarray, floor: float = _FLOOR) -> np.ndarray:
+    return np.maximum(np.asarray(values, dtype=float), floor)
 
 
 def _present(table: Any, models: Sequence[str]) -> list[str]:
@@ -125,7 +125,7 @@ def _accuracy_panels(
     _lines(ax_dx, table, x, "dX", list(table.models), log=True, markers=markers)
     ax_dx.set_ylabel(r"$dX = \|X_{reached} - X_t\|$  [m]")
     ax_dx.set_title(
-        "Position error of the centre of mass (eq. 34); below 1e-12 m drawn at 1e-12 m",
+        "Position error of the centre of mass (eq. 34); below 1 nm drawn at 1 nm",
         fontsize=11,
     )
     _indicators(ax_nu, ax_eta, table, x, markers=markers)
@@ -247,7 +247,7 @@ def plot_poses_study(table: Any, path: str | Path, *, anchors: Any = None) -> Pa
         look = MODEL_STYLES.get(model, {})
         ax_dx.bar(
             k + (j - (len(models) - 1) / 2) * width,
-            _log_positive(100 * table.column("dX", model)),
+            _log_positive(100 * table.column("dX", model), 100 * _FLOOR),
             width,
             color=look.get("color"),
             label=MODEL_LABELS.get(model, model),
@@ -256,8 +256,7 @@ def plot_poses_study(table: Any, path: str | Path, *, anchors: Any = None) -> Pa
     ax_dx.set_xticks(k, names)
     ax_dx.set_ylabel("dX = |X_reached - X_t|  [cm]")
     ax_dx.set_title(
-        "Position error of the centre of mass at each pose (eq. 34); "
-        "below 1e-12 cm drawn at 1e-12 cm",
+        "Position error of the centre of mass at each pose (eq. 34); below 1 nm drawn at 1 nm",
         fontsize=11,
     )
     ax_dx.grid(True, axis="y", which="major", alpha=0.4)
