@@ -20,6 +20,7 @@ from cablesag.studies.common import (
     study_points,
     table_from_evaluations,
 )
+from references.moorpy_ref import moorpy_forward_batch
 
 COMS = np.array([[0.0, 0.0, 1.0], [4.0, -3.6, 1.0], [-5.0, 3.0, 1.1]])
 
@@ -62,21 +63,19 @@ def test_exact_row_lands_on_target(ev):
 
 
 def test_reached_pose_is_an_equilibrium(cogiro, ev):
-    # Independent of the forward solver: at the reached pose, each cable's forward problem with
-    # the hefty-r2 lengths gives forces that balance the weight (force and moment).
+    # Independent of our solvers: at the reached pose, MoorPy's elastic catenary with each
+    # model's lengths gives cable forces that balance the weight (force and moment).
     for model in ("hefty-r2", "massless"):
         reached = ev.reached[model]
         fk = cablesag.forward_statics(cogiro, ev.L0[model], mass=210.0, guess_com=COMS)
         np.testing.assert_allclose(fk.com, reached, atol=1e-12)
         g = geometry.cable_geometry(cogiro, fk.position, fk.euler)
-        f = cables.model("elastic-catenary").forward(
-            g.x_b, g.z_b, ev.L0[model], EA=cogiro.EA, w=cogiro.w
-        )
-        assert np.all(f.converged)
-        force = -(f.H[..., None] * g.h + f.V[..., None] * np.array([0.0, 0.0, 1.0]))
+        H, V, _, _, ok = moorpy_forward_batch(g.x_b, g.z_b, ev.L0[model], cogiro.EA, cogiro.w)
+        assert np.all(ok)
+        force = -(H[..., None] * g.h + V[..., None] * np.array([0.0, 0.0, 1.0]))
         weight = 210.0 * cogiro.gravity
         total = force.sum(axis=1) + np.array([0.0, 0.0, -weight])
-        np.testing.assert_allclose(total, 0.0, atol=1e-6 * weight)
+        np.testing.assert_allclose(total, 0.0, atol=1e-6 * weight)  # MoorPy: ~1e-7
         com_arm = geometry.com_from_position(cogiro, fk.position, fk.euler) - fk.position
         moment = np.cross(g.Rb, force).sum(axis=1) + np.cross(com_arm, [0.0, 0.0, -weight])
         np.testing.assert_allclose(moment, 0.0, atol=1e-6 * weight)
