@@ -80,6 +80,31 @@ def test_no_plots_and_another_robot(tmp_path):
     assert "fast" in (tmp_path / "report.md").read_text().lower()
 
 
+def test_caspr_model_with_cable_data(tmp_path, caspr_models):
+    # CASPR's CoGiRo with the paper's cable: the same robot, so the same poses table.
+    cables_xml = caspr_models / "CoGiRo" / "CoGiRo_cables.xml"
+    code = main(
+        [
+            "reproduce",
+            "--out",
+            str(tmp_path),
+            "--quick",
+            "--no-plots",
+            "--no-workspace",
+            "--no-progress",
+            "--robot",
+            str(cables_xml),
+            "--EA",
+            str(35e9 * 8.2051e-6),
+            "--w",
+            "0.62784",
+        ]
+    )
+    assert code == 0
+    rows = _rows(tmp_path / "poses.csv")
+    assert len(rows) == 12 * len(MODELS)
+
+
 def test_bad_robot_is_a_clear_error(tmp_path, capsys):
     code = main(["reproduce", "--out", str(tmp_path), "--robot", "no-such-robot", "--quick"])
     assert code == 2

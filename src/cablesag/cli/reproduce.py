@@ -34,6 +34,20 @@ def register(subparsers: Any) -> None:
         "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
     )
     p.add_argument(
+        "--EA",
+        type=float,
+        default=None,
+        metavar="N",
+        help="cable axial stiffness [N] (needed for a CASPR model; replaces the file's)",
+    )
+    p.add_argument(
+        "--w",
+        type=float,
+        default=None,
+        metavar="N_PER_M",
+        help="cable weight per unit length [N/m] (needed for a CASPR model)",
+    )
+    p.add_argument(
         "--quick", action="store_true", help="few samples per study (a few seconds; for tests)"
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
@@ -44,10 +58,10 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the studies for parsed arguments; returns the exit status."""
-    import cablesag
+    from cablesag.robot import load_robot
     from cablesag.studies.reproduce import reproduce
 
-    robot = cablesag.load_robot(args.robot)
+    robot = load_robot(args.robot, EA=args.EA, w=args.w)
     start = time.perf_counter()
     kwargs = {
         "quick": args.quick,
