@@ -332,11 +332,15 @@ def dshc(t: FloatArray) -> FloatArray:
 
 def asinhc_m1(e: FloatArray) -> FloatArray:
     """asinh(e)/e - 1, exact to rounding for all e (0 at e = 0)."""
-    e = np.asarray(e, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return _asinhc_m1(np.asarray(e, dtype=np.float64))
+
+
+def _asinhc_m1(e: FloatArray) -> FloatArray:
+    """`asinhc_m1` on a float array, for callers already inside ``np.errstate``."""
     small = np.abs(e) < 2e-3
     e2 = e * e
-    with np.errstate(invalid="ignore", divide="ignore"):
-        direct = np.arcsinh(e) / np.where(small, 1.0, e) - 1.0
+    direct = np.arcsinh(e) / np.where(small, 1.0, e) - 1.0
     series = e2 * (-1.0 / 6.0 + e2 * (3.0 / 40.0 + e2 * (-5.0 / 112.0 + e2 * 35.0 / 1152.0)))
     return np.where(small, series, direct)
 

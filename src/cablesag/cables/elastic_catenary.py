@@ -18,6 +18,7 @@ from cablesag.cables._base import (
     CableModel,
     ForwardResult,
     InverseResult,
+    _asinhc_m1,
     asinh_gap,
     asinhc_m1,
     shc,
@@ -68,48 +69,12 @@ def irvine(H, V, L0, EA, w) -> IrvineEvaluation:
     H, V, L0, EA, w = np.broadcast_arrays(
         *(np.asarray(a, dtype=np.float64) for a in (H, V, L0, EA, w))
     )
-    wl = w * L0
-    b = V - wl  # vertical tension at A (along increasing arc length)
-    tb = np.hypot(H, V)
-    ta = np.hypot(H, b)
-    tsum = ta + tb
-    e_l = L0 / EA
-    same = V * b >= 0.0  # no low point strictly inside the cable
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        # same sign: asinh(V/H) - asinh(b/H) = asinh(w L0 K), K = (V + b)/(V TA + b TB)
-        k = (V + b) / (V * ta + b * tb)
-        if not np.all(w):
-            k = np.where(w == 0.0, 1.0 / tb, k)
-        s1 = asinhc_m1(wl * k)
-        lk = L0 * k
-        g = lk * (1.0 + s1)
-        h2 = H * H
-        tab = ta * tb
-        # 1 - H^2/(TA TB) written as a sum of positive terms
-        q = (h2 * (V * V + b * b) + V * V * b * b) / ((tab + h2) * tab)
-        gp = lk * (s1 + q)  # G - P
-        p = lk * h2 / tab
-        opp = ~same
-        if opp.any():
-            # a low point inside: no cancellation there, and w L0 = V - b > 0
-            ho, wo = H[opp], w[opp]
-            a_b, a_a = V[opp] / ho, -b[opp] / ho
-            g[opp] = (np.arcsinh(a_b) + np.arcsinh(a_a)) / wo
-            gp[opp] = (asinh_gap(a_b) + asinh_gap(a_a)) / wo
-            p[opp] = (V[opp] / tb[opp] - b[opp] / ta[opp]) / wo
-        x = H * (e_l + g)
-        z = L0 * (V - 0.5 * wl) * (1.0 / EA + 2.0 / tsum)
-        dx_dv = -H * L0 * (V + b) / (tsum * tab)
-        dx_dh = e_l + gp
-        dz_dv = e_l + p
+        x, z, dx_dh, dx_dv, dz_dv, ta, tb = _irvine(H, V, L0, EA, w, light=w == 0.0)
         dx_dl = H * (1.0 / EA + 1.0 / ta)
-        dz_dl = b * (1.0 / EA + 1.0 / ta)
-        flat = H == 0.0
-        if flat.any():  # vertical cable: x = 0 exactly, and the limits of the terms in H
-            x = np.where(flat, 0.0, x)
-            dx_dv = np.where(flat, 0.0, dx_dv)
-            dx_dl = np.where(flat, 0.0, dx_dl)
-            z = np.where(tsum > 0, z, L0 * V / EA)
+        dz_dl = (V - w * L0) * (1.0 / EA + 1.0 / ta)
+    if np.count_nonzero(H == 0.0):
+        dx_dl = np.where(H == 0.0, 0.0, dx_dl)
     return IrvineEvaluation(
         x=x,
         z=z,
@@ -121,6 +86,52 @@ def irvine(H, V, L0, EA, w) -> IrvineEvaluation:
         tension_A=ta,
         tension_B=tb,
     )
+
+
+def _irvine(H, V, L0, EA, w, light=None):
+    """`irvine` on float arrays of one shape, for callers inside ``np.errstate``: no checks.
+
+    ``light`` marks weightless elements (None: every w > 0). Returns x, z, dx_dH, dx_dV,
+    dz_dV, tension_A, tension_B.
+    """
+    wl = w * L0
+    b = V - wl  # vertical tension at A (along increasing arc length)
+    tb = np.hypot(H, V)
+    ta = np.hypot(H, b)
+    tsum = ta + tb
+    e_l = L0 / EA
+    # same sign: asinh(V/H) - asinh(b/H) = asinh(w L0 K), K = (V + b)/(V TA + b TB)
+    vb = V + b
+    k = vb / (V * ta + b * tb)
+    if light is not None and np.count_nonzero(light):
+        k = np.where(light, 1.0 / tb, k)
+    s1 = _asinhc_m1(wl * k)
+    lk = L0 * k
+    g = lk * (1.0 + s1)
+    h2 = H * H
+    tab = ta * tb
+    v2, b2 = V * V, b * b
+    # 1 - H^2/(TA TB) written as a sum of positive terms
+    q = (h2 * (v2 + b2) + v2 * b2) / ((tab + h2) * tab)
+    gp = lk * (s1 + q)  # G - P
+    p = lk * h2 / tab
+    opp = V * b < 0.0  # a low point strictly inside the cable
+    if np.count_nonzero(opp):
+        # no cancellation there, and w L0 = V - b > 0
+        ho, wo = H[opp], w[opp]
+        a_b, a_a = V[opp] / ho, -b[opp] / ho
+        g[opp] = (np.arcsinh(a_b) + np.arcsinh(a_a)) / wo
+        gp[opp] = (asinh_gap(a_b) + asinh_gap(a_a)) / wo
+        p[opp] = (V[opp] / tb[opp] - b[opp] / ta[opp]) / wo
+    x = H * (e_l + g)
+    z = L0 * (V - 0.5 * wl) * (1.0 / EA + 2.0 / tsum)
+    dx_dv = -H * L0 * vb / (tsum * tab)
+    flat = H == 0.0
+    if np.count_nonzero(flat):  # vertical cable: x = 0 exactly, and the limits of the terms in H
+        x = np.where(flat, 0.0, x)
+        dx_dv = np.where(flat, 0.0, dx_dv)
+        z = np.where(tsum > 0, z, L0 * V / EA)
+    return x, z, e_l + gp, dx_dv, e_l + p, ta, tb
 
 
 # ----- initial guesses -------------------------------------------------------------------
@@ -228,46 +239,14 @@ class ElasticCatenary(CableModel):
 
     def _forward(self, x_b, z_b, L0, EA, w, guess, tol, max_iter) -> ForwardResult:
         shape = x_b.shape
-        x_b, z_b, L0, EA, w = (a.reshape(-1) for a in (x_b, z_b, L0, EA, w))
-        n = x_b.size
-        H = np.zeros(n)
-        V = np.zeros(n)
-        k_hx = np.zeros(n)
-        k_hz = np.zeros(n)
-        k_vz = np.zeros(n)
-        k_vx = np.zeros(n)
-        iters = np.zeros(n, dtype=np.int64)
-        status = np.full(n, CONVERGED, dtype=np.int64)
-
-        vert = x_b == 0.0
-        light = (w == 0.0) & ~vert
-        if vert.any():
-            h, v, kx, kz = _vertical(z_b[vert], L0[vert], EA[vert], w[vert])
-            H[vert], V[vert], k_hx[vert], k_vz[vert] = h, v, kx, kz
-        if light.any():
-            h, v, kx, kxz, kz = straight_elastic(x_b[light], z_b[light], L0[light], EA[light])
-            H[light], V[light] = h, v
-            k_hx[light], k_hz[light], k_vx[light], k_vz[light] = kx, kxz, kxz, kz
-
-        idx = np.flatnonzero(~(vert | light))
-        if idx.size:
-            xb, zb, l0, ea, ww = x_b[idx], z_b[idx], L0[idx], EA[idx], w[idx]
-            h, v = initial_guess(xb, zb, l0, ea, ww)
-            given = None
-            if guess is not None:
-                g_h, g_v = guess[0].reshape(-1)[idx], guess[1].reshape(-1)[idx]
-                given = (g_h > 0) & np.isfinite(g_h) & np.isfinite(g_v)
-                h = np.where(given, g_h, h)
-                v = np.where(given, g_v, v)
-            h, v, it, ok, comp = _newton(xb, zb, l0, ea, ww, h, v, tol, max_iter, given)
-            H[idx], V[idx], iters[idx] = h, v, it
-            status[idx] = np.where(ok, CONVERGED, MAX_ITER)
-            c11, c12, c22 = comp
-            det = c11 * c22 - c12 * c12
-            k_hx[idx] = c22 / det
-            k_hz[idx] = -c12 / det
-            k_vx[idx] = -c12 / det
-            k_vz[idx] = c11 / det
+        flat = [a.reshape(-1) for a in (x_b, z_b, L0, EA, w)]
+        H0 = V0 = None
+        if guess is not None:
+            H0, V0 = guess[0].reshape(-1), guess[1].reshape(-1)
+        H, V, k_hx, k_hz, k_vx, k_vz, iters, status = _forward_kernel(
+            *flat, H0, V0, tol=tol, max_iter=max_iter
+        )
+        wl = flat[4] * flat[2]
 
         def out(a):
             return a.reshape(shape)
@@ -276,7 +255,7 @@ class ElasticCatenary(CableModel):
             H=out(H),
             V=out(V),
             converged=out(status == CONVERGED),
-            tension_A=out(np.hypot(H, V - w * L0)),
+            tension_A=out(np.hypot(H, V - wl)),
             tension_B=out(np.hypot(H, V)),
             iterations=out(iters),
             dH_dx=out(k_hx),
@@ -346,67 +325,153 @@ class ElasticCatenary(CableModel):
         return np.maximum(z_b / x_b * xs - zs, 0.0)
 
 
-def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
-    """Newton on (log H, V) for the elements given; only unconverged ones are evaluated.
+def _forward_kernel(x_b, z_b, L0, EA, w, H0=None, V0=None, *, tol=1e-10, max_iter=50):
+    """The forward problem on validated float arrays of one shape (n,): no checks, no result.
 
-    ``warm`` (bool, per element) marks starts given by the caller. Such an element goes back
-    once to the model's own start when its Newton steps stop contracting (a step damped by the
-    trust region, or not at most half the previous one): a guess outside the region where
-    Newton converges, e.g. the forces of a slack state for a cable that has become taut.
+    What `ElasticCatenary.forward` runs after its input checks, and what forward statics calls
+    at every evaluation of its equations. ``H0``, ``V0`` (n,) or None: starts, used where
+    ``H0 > 0`` and both are finite.
+
+    Returns
+    -------
+    H, V, dH_dx, dH_dz, dV_dx, dV_dz, iterations, status : ndarray, shape (n,)
     """
     n = x_b.size
-    iters = np.zeros(n, dtype=np.int64)
-    ok = np.zeros(n, dtype=bool)
-    c11 = np.zeros(n)
-    c12 = np.zeros(n)
-    c22 = np.zeros(n)
-    H = H.copy()
-    V = V.copy()
-    warm = np.zeros(n, dtype=bool) if warm is None else warm.copy()
+    vert = x_b == 0.0
+    light = (w == 0.0) & ~vert
+    special = np.count_nonzero(vert) + np.count_nonzero(light)
+    if special:
+        H, V = np.zeros(n), np.zeros(n)
+        k_hx, k_hz, k_vx, k_vz = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        iters = np.zeros(n, dtype=np.int64)
+        status = np.full(n, CONVERGED, dtype=np.int64)
+        if np.count_nonzero(vert):
+            h, v, kx, kz = _vertical(z_b[vert], L0[vert], EA[vert], w[vert])
+            H[vert], V[vert], k_hx[vert], k_vz[vert] = h, v, kx, kz
+        if np.count_nonzero(light):
+            h, v, kx, kxz, kz = straight_elastic(x_b[light], z_b[light], L0[light], EA[light])
+            H[light], V[light] = h, v
+            k_hx[light], k_hz[light], k_vx[light], k_vz[light] = kx, kxz, kxz, kz
+        if special == n:
+            return H, V, k_hx, k_hz, k_vx, k_vz, iters, status
+        idx = np.flatnonzero(~(vert | light))
+        args = (x_b[idx], z_b[idx], L0[idx], EA[idx], w[idx])
+        g_h = None if H0 is None or V0 is None else H0[idx]
+        g_v = None if H0 is None or V0 is None else V0[idx]
+    else:
+        args = (x_b, z_b, L0, EA, w)
+        g_h, g_v = H0, V0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        given = None
+        if g_h is None or g_v is None:
+            h, v = initial_guess(*args)
+        else:
+            given = (g_h > 0) & np.isfinite(g_h) & np.isfinite(g_v)
+            if np.count_nonzero(given) == given.size:
+                h, v = g_h, g_v
+            else:
+                h, v = initial_guess(*args)
+                h = np.where(given, g_h, h)
+                v = np.where(given, g_v, v)
+        h, v, it, ok, (c11, c12, c22) = _newton(*args, h, v, tol, max_iter, given)
+        det = c11 * c22 - c12 * c12
+        kx, kxz, kz = c22 / det, -c12 / det, c11 / det
+    st = np.where(ok, CONVERGED, MAX_ITER)
+    if not special:
+        return h, v, kx, kxz, kxz, kz, it, st
+    H[idx], V[idx], iters[idx], status[idx] = h, v, it, st
+    k_hx[idx], k_hz[idx], k_vx[idx], k_vz[idx] = kx, kxz, kxz, kz
+    return H, V, k_hx, k_hz, k_vx, k_vz, iters, status
+
+
+def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
+    """Newton on (log H, V) for x_b > 0, w > 0 (inside ``np.errstate``).
+
+    Elements that have converged are frozen; the working set is compacted to the elements
+    still iterating when they are fewer than half of it (so a large batch costs about the
+    evaluations it needs, and a small one no indexing). ``warm`` (bool, per element) marks
+    starts given by the caller. Such an element goes back once to the model's own start when
+    its Newton steps stop contracting (a step damped by the trust region, or not at most half
+    the previous one): a guess outside the region where Newton converges, e.g. the forces of a
+    slack state for a cable that has become taut.
+
+    Returns H, V, iterations, converged and the compliance (dx/dH, dx/dV, dz/dV) at the last
+    evaluation, arrays (n,).
+    """
+    n = x_b.size
+    out_h, out_v = np.array(H, dtype=np.float64), np.array(V, dtype=np.float64)
+    out_it = np.zeros(n, dtype=np.int64)
+    out_ok = np.zeros(n, dtype=bool)
+    out_c = np.zeros((3, n))
+    # the working set: positions `pos` into the outputs, and its own arrays
+    pos = None
+    xb, zb, l0, ea, ww, h, v = x_b, z_b, L0, EA, w, out_h.copy(), out_v.copy()
+    wm = np.zeros(n, dtype=bool) if warm is None else np.array(warm, dtype=bool)
+    restart = np.count_nonzero(wm) > 0
     last = np.full(n, np.inf)  # size of each element's previous step
-    act = np.arange(n)
+    live = np.ones(n, dtype=bool)
+    it = np.zeros(n, dtype=np.int64)
+    ok = np.zeros(n, dtype=bool)
+    c11 = c12 = c22 = out_c[0]
+
+    def store() -> None:
+        if pos is None:
+            out_h[:], out_v[:], out_it[:], out_ok[:] = h, v, it, ok
+            out_c[0], out_c[1], out_c[2] = c11, c12, c22
+        else:
+            out_h[pos], out_v[pos], out_it[pos], out_ok[pos] = h, v, it, ok
+            out_c[0, pos], out_c[1, pos], out_c[2, pos] = c11, c12, c22
+
     for _ in range(max_iter):
-        if act.size == 0:
-            break
-        h, v, l0, ea, ww = H[act], V[act], L0[act], EA[act], w[act]
-        ev = irvine(h, v, l0, ea, ww)
-        iters[act] += 1
-        rx = ev.x - x_b[act]
-        rz = ev.z - z_b[act]
-        a11 = ev.dx_dH
-        a12 = ev.dx_dV
-        a22 = ev.dz_dV
-        c11[act], c12[act], c22[act] = a11, a12, a22
-        det = a11 * a22 - a12 * a12
-        dh = -(a22 * rx - a12 * rz) / det
-        dv = -(a11 * rz - a12 * rx) / det
+        x, z, c11, c12, c22, ta, tb = _irvine(h, v, l0, ea, ww)
+        it += live
+        rx = x - xb
+        rz = z - zb
+        det = c11 * c22 - c12 * c12
+        dh = (c12 * rz - c22 * rx) / det
+        dv = (c12 * rx - c11 * rz) / det
         du = dh / h
-        scale = ev.tension_A + ev.tension_B
+        scale = ta + tb
+        adu, adv = np.abs(du), np.abs(dv)
         # trust region: at most a factor e on H and a move of V of the order of the tensions
-        with np.errstate(divide="ignore"):
-            damp = np.minimum(1.0, np.minimum(1.0 / np.abs(du), (scale + ww * l0) / np.abs(dv)))
+        damp = np.minimum(1.0, np.minimum(1.0 / adu, (scale + ww * l0) / adv))
         h_new = h * np.exp(damp * du)
         v_new = v + damp * dv
         # stop when the step is tiny (error left ~ step^2) or the residual is at rounding
         zscale = l0 * (np.abs(v) + 0.5 * ww * l0) * (1.0 / ea + 2.0 / scale)
-        small_step = (np.abs(du) <= tol) & (np.abs(dv) <= tol * scale)
-        at_rounding = (np.abs(rx) <= 8 * _EPS * x_b[act]) & (np.abs(rz) <= 8 * _EPS * zscale)
+        small_step = (adu <= tol) & (adv <= tol * scale)
+        at_rounding = (np.abs(rx) <= 8 * _EPS * xb) & (np.abs(rz) <= 8 * _EPS * zscale)
         done = small_step | at_rounding
         good = np.isfinite(h_new) & np.isfinite(v_new) & (h_new > 0)
-        step = np.maximum(np.abs(du), np.abs(dv) / scale)
-        lost = warm[act] & ~done & (~good | (damp < 1.0) | ~(step <= 0.5 * last[act]))
-        last[act] = step
-        upd = ~at_rounding & good & ~lost
-        H[act[upd]] = h_new[upd]
-        V[act[upd]] = v_new[upd]
-        if lost.any():
-            back = act[lost]
-            H[back], V[back] = initial_guess(x_b[back], z_b[back], L0[back], EA[back], w[back])
-            warm[back] = False
+        move = live & ~at_rounding & good
+        lost = None
+        if restart:
+            step = np.maximum(adu, adv / scale)
+            lost = live & wm & ~done & (~good | (damp < 1.0) | ~(step <= 0.5 * last))
+            last = step
+            move &= ~lost
+        h = np.where(move, h_new, h)
+        v = np.where(move, v_new, v)
+        ok |= live & done
+        live &= ~done & good
+        if lost is not None and np.count_nonzero(lost):
+            back = np.flatnonzero(lost)
+            h[back], v[back] = initial_guess(xb[back], zb[back], l0[back], ea[back], ww[back])
+            wm[back] = False
             last[back] = np.inf
-        ok[act[done]] = True
-        act = act[~done & (good | lost)]
-    return H, V, iters, ok, (c11, c12, c22)
+            live[back] = True
+        alive = np.count_nonzero(live)
+        if alive == 0:
+            break
+        if alive < 0.5 * live.size and live.size > 16:
+            store()
+            keep = np.flatnonzero(live)
+            pos = keep if pos is None else pos[keep]
+            xb, zb, l0, ea, ww = x_b[pos], z_b[pos], L0[pos], EA[pos], w[pos]
+            h, v, it, ok, wm, last = h[keep], v[keep], it[keep], ok[keep], wm[keep], last[keep]
+            live = np.ones(keep.size, dtype=bool)
+    store()
+    return out_h, out_v, out_it, out_ok, (out_c[0], out_c[1], out_c[2])
 
 
 def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):
