@@ -60,6 +60,11 @@ def rotation_from_euler(euler: ArrayLike, *, degrees: bool = False) -> FloatArra
     require_shape("euler", e, (3,), what="Euler angles (a, b, c)")
     if degrees:
         e = np.deg2rad(e)
+    return _rotation_from_euler(e)
+
+
+def _rotation_from_euler(e: FloatArray) -> FloatArray:
+    """`rotation_from_euler` of a float array (..., 3) [rad], without checks."""
     ca, cb, cc = np.cos(e[..., 0]), np.cos(e[..., 1]), np.cos(e[..., 2])
     sa, sb, sc = np.sin(e[..., 0]), np.sin(e[..., 1]), np.sin(e[..., 2])
     R = np.empty((*e.shape[:-1], 3, 3))
@@ -140,6 +145,11 @@ def euler_rate_matrix(euler: ArrayLike, *, degrees: bool = False) -> FloatArray:
     require_shape("euler", e, (3,), what="Euler angles (a, b, c)")
     if degrees:
         e = np.deg2rad(e)
+    return _euler_rate_matrix(e)
+
+
+def _euler_rate_matrix(e: FloatArray) -> FloatArray:
+    """`euler_rate_matrix` of a float array (..., 3) [rad], without checks."""
     ca, cb = np.cos(e[..., 0]), np.cos(e[..., 1])
     sa, sb = np.sin(e[..., 0]), np.sin(e[..., 1])
     E = np.zeros((*e.shape[:-1], 3, 3))
@@ -301,15 +311,7 @@ def cable_geometry(
     R = _rotation(euler, rotation)
     batch = np.broadcast_shapes(p.shape[:-1], R.shape[:-2])
     m = robot.m
-    # R b_i over the orientations' own batch only (one product for a fixed orientation), then
-    # broadcast: workspace grids of 1e6 poses spend their time allocating large arrays.
-    Rb_own = robot.attachments @ np.swapaxes(R, -1, -2)
-    B = Rb_own + p[..., None, :]
-    B = np.broadcast_to(B, (*batch, m, 3)) if B.shape != (*batch, m, 3) else B
-    AB = B - robot.anchors
-    x_b = np.hypot(AB[..., 0], AB[..., 1])
-    z_b = AB[..., 2].copy()
-    L = np.hypot(x_b, z_b)
+    Rb_own, B, AB, x_b, z_b, L, h = _chords(robot.anchors, robot.attachments, p, R)
     if not np.all(L > 0):
         index = tuple(int(i) for i in np.argwhere(~(L > 0))[0])
         cable = index[-1]
@@ -319,11 +321,6 @@ def cable_geometry(
             f"[m], where the cable direction is undefined"
             + (f" (pose index {index[:-1]})" if index[:-1] else "")
         )
-    h = np.zeros_like(AB)
-    vertical = x_b == 0
-    np.divide(AB[..., 0], x_b, out=h[..., 0], where=~vertical)
-    np.divide(AB[..., 1], x_b, out=h[..., 1], where=~vertical)
-    h[..., 0][vertical] = 1.0
     u = AB  # reuse the buffer: u = (A - B) / L
     np.divide(u, -L[..., None], out=u)
     return CableGeometry(
@@ -338,6 +335,37 @@ def cable_geometry(
         x_b=x_b,
         z_b=z_b,
     )
+
+
+def _chords(
+    anchors: FloatArray, attachments: FloatArray, p: FloatArray, R: FloatArray
+) -> tuple[FloatArray, ...]:
+    """The cable chords of `cable_geometry`, without checks.
+
+    ``p`` (..., 3) and ``R`` (..., 3, 3) broadcast. Returns R b_i (the orientations' own batch
+    shape), B, B - A (a fresh buffer), x_b, z_b, L and h (with the world x axis for a vertical
+    cable), of the broadcast shape (..., m, ...). Nothing is divided by L (it may be 0).
+    """
+    batch = np.broadcast_shapes(p.shape[:-1], R.shape[:-2])
+    m = attachments.shape[0]
+    # R b_i over the orientations' own batch only (one product for a fixed orientation), then
+    # broadcast: workspace grids of 1e6 poses spend their time allocating large arrays.
+    Rb_own = attachments @ np.swapaxes(R, -1, -2)
+    B = Rb_own + p[..., None, :]
+    B = np.broadcast_to(B, (*batch, m, 3)) if B.shape != (*batch, m, 3) else B
+    AB = B - anchors
+    x_b = np.hypot(AB[..., 0], AB[..., 1])
+    z_b = AB[..., 2].copy()
+    L = np.hypot(x_b, z_b)
+    h = np.zeros_like(AB)
+    vertical = x_b == 0
+    if np.count_nonzero(vertical):
+        np.divide(AB[..., 0], x_b, out=h[..., 0], where=~vertical)
+        np.divide(AB[..., 1], x_b, out=h[..., 1], where=~vertical)
+        h[..., 0][vertical] = 1.0
+    else:
+        np.divide(AB[..., :2], x_b[..., None], out=h[..., :2])
+    return Rb_own, B, AB, x_b, z_b, L, h
 
 
 def wrench_matrix(geometry: CableGeometry) -> FloatArray:
@@ -402,16 +430,21 @@ def external_wrench(
         if bad.any():
             shown = mass_arr if mass_arr.ndim == 0 else mass_arr[bad][0]
             raise ValueError(f"mass must be > 0 [kg], got {float(shown)!r}")
-    weight = -robot.gravity * mass_arr
-    rc = R @ robot.com
-    batch = np.broadcast_shapes(rc.shape[:-1], mass_arr.shape)
+    app = None
+    if applied is not None:
+        app = as_float_array("applied", applied, unit="N, N m")
+        require_shape("applied", app, (6,), what="wrench (f_x, f_y, f_z, m_x, m_y, m_z)")
+    return _external_wrench(R @ robot.com, -robot.gravity * mass_arr, app)
+
+
+def _external_wrench(rc: FloatArray, weight: FloatArray, applied: FloatArray | None) -> FloatArray:
+    """`external_wrench` from R c (..., 3) [m] and the weight -M g (...) [N], without checks."""
+    batch = np.broadcast_shapes(rc.shape[:-1], np.shape(weight))
     out = np.zeros((*batch, 6))
     out[..., 2] = weight
     # (R c) x (0, 0, F_z) = (rc_y F_z, -rc_x F_z, 0)
     out[..., 3] = rc[..., 1] * weight
     out[..., 4] = -rc[..., 0] * weight
     if applied is not None:
-        app = as_float_array("applied", applied, unit="N, N m")
-        require_shape("applied", app, (6,), what="wrench (f_x, f_y, f_z, m_x, m_y, m_z)")
-        out = out + app
+        out = out + applied
     return out
