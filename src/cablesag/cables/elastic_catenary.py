@@ -239,14 +239,14 @@ class ElasticCatenary(CableModel):
 
     def _forward(self, x_b, z_b, L0, EA, w, guess, tol, max_iter) -> ForwardResult:
         shape = x_b.shape
-        flat = [a.reshape(-1) for a in (x_b, z_b, L0, EA, w)]
+        x_b, z_b, L0, EA, w = (a.reshape(-1) for a in (x_b, z_b, L0, EA, w))
         H0 = V0 = None
         if guess is not None:
             H0, V0 = guess[0].reshape(-1), guess[1].reshape(-1)
         H, V, k_hx, k_hz, k_vx, k_vz, iters, status = _forward_kernel(
-            *flat, H0, V0, tol=tol, max_iter=max_iter
+            x_b, z_b, L0, EA, w, H0, V0, tol=tol, max_iter=max_iter
         )
-        wl = flat[4] * flat[2]
+        wl = w * L0
 
         def out(a):
             return a.reshape(shape)
