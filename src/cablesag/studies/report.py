@@ -436,8 +436,7 @@ def _workspace_section(result: Any, out_dir: Path) -> str:
     ws = getattr(result, "workspace", None)
     lines = ["## Workspace (Sec. IV)\n"]
     if ws is None:
-        notes = "; ".join(getattr(result, "notes", [])) or "it was not asked for"
-        lines.append(f"The workspace study did not run: {notes}.\n")
+        lines.append("The workspace study did not run (see Notes, or it was not asked for).\n")
         return "\n".join(lines)
     text = None
     for attr in ("markdown", "summary_markdown", "summary"):
@@ -518,6 +517,11 @@ def write_report(result: Any, robot: Any, path: str | Path, *, quick: bool = Fal
     text.append(_workspace_section(result, out_dir))
     text.append(_figures_section(out_dir))
     text.append(_failures_section(tables))
+    notes = list(getattr(result, "notes", []))
+    if notes:
+        text.append("## Notes\n")
+        text.extend(f"- {n}" for n in notes)
+        text.append("")
     path.write_text("\n".join(text))
     return path
 

@@ -141,8 +141,15 @@ def reproduce(
 
     if plots:
         start = time.perf_counter()
-        result.files.extend(_figures(robot, result, out, tick("figures")))
-        result.seconds["figures"] = time.perf_counter() - start
+        try:
+            import matplotlib  # noqa: F401
+        except ModuleNotFoundError:
+            result.notes.append(
+                "no figures: matplotlib is not installed (pip install 'cablesag[plot]')"
+            )
+        else:
+            result.files.extend(_figures(robot, result, out, tick("figures")))
+            result.seconds["figures"] = time.perf_counter() - start
 
     from cablesag.studies.report import write_report
 
