@@ -236,7 +236,7 @@ def findings(tables: dict[str, StudyTable], workspace: Any = None) -> list[Findi
             "; ".join(parts) + ".",
             _verdict(close_all, close_most),
             "both models include the stretch tension L / EA, the dominant effect on CoGiRo "
-            "(EA = 287 kN, so 1-3 cm per kN on 8-12 m cables), which the massless and "
+            "(EA = 287 kN, so 3-4 cm per kN of tension on 8-12 m cables), which the massless and "
             "hefty-r1 models leave out. What is left is below a millimetre: for the elastic "
             "model the sag's extra length and the massless analysis' tensions, for hefty-r2 "
             "the truncation of eq. 31 (see finding 1).",
@@ -287,7 +287,8 @@ def findings(tables: dict[str, StudyTable], workspace: Any = None) -> list[Findi
                 "the impact of elasticity becomes more visible when the payload increases; "
                 "Simplified_R2 stays the best (Fig. 4).",
                 "; ".join(gap_parts)
-                + f"; hefty-r2 stays at {_len(float(r2.min()))} to {_len(float(r2.max()))}.",
+                + f"; hefty-r2 stays at {_len(float(r2.min()))} to {_len(float(r2.max()))} "
+                "(whether it stays the best: finding 1).",
                 AGREES if gap_ok else PARTLY,
                 "the stretch the mass-only models leave out is tension L / EA, and the tensions "
                 "grow with the payload.",
