@@ -291,24 +291,25 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
     """Minimum-norm solutions of W t = rhs for rhs (n, p, B), and the null basis (m, m - n, B).
 
     t = Q [R^-T rhs; 0]: both come out of one pass of Q over the block [R^-T rhs, 0; 0, I].
-    Rank-deficient poses give meaningless numbers, which callers mask.
+    Rank-deficient poses give zeros, which callers mask.
     """
     n, p, B = rhs.shape
     k = m - n if null else 0
-    if qr.Q is not None:
-        RT = np.swapaxes(qr.R, -1, -2).copy()
-        RT[~qr.rank_ok] = np.eye(n)
-        y = np.linalg.solve(RT, rhs.transpose(2, 0, 1))  # (B, n, p)
-        X = (qr.Q[:, :, :n] @ y).transpose(1, 2, 0)
-        return X, qr.Q[:, :, n : n + k].transpose(1, 2, 0)
+    # Forward substitution with R^T (lower triangular), vectorised over the batch. (LAPACK's
+    # trtrs would wake OpenBLAS threads for a 6 x 6 system, which costs milliseconds on a
+    # busy machine.)
+    R = qr.R if qr.Q is None else qr.R.transpose(1, 2, 0)  # (n, n, B)
     X = np.zeros((m, p + k, B))
-    R = qr.R
     with np.errstate(divide="ignore", invalid="ignore"):
-        for i in range(n):  # forward substitution with R^T, lower triangular
+        for i in range(n):
             acc = rhs[i] - np.einsum("jb,jpb->pb", R[:i, i], X[:i, :p]) if i else rhs[0]
             X[i, :p] = acc / R[i, i]
     if not qr.rank_ok.all():
         X[:n, :p] = np.where(qr.rank_ok, X[:n, :p], 0.0)  # keep inf and NaN out of Q
+    if qr.Q is not None:
+        # einsum, not matmul: no BLAS threads to wake for these tiny products.
+        sol = np.einsum("bmn,npb->mpb", qr.Q[:, :, :n], X[:n, :p])
+        return sol, qr.Q[:, :, n : n + k].transpose(1, 2, 0)
     for j in range(k):
         X[n + j, p + j] = 1.0
     for i in range(len(qr.v) - 1, -1, -1):  # apply Q = H_0 ... H_{n-1}
@@ -407,10 +408,8 @@ def _polygon_block(
     length = hi - lo  # [N]: negative where the line misses the polygon
     touch = length >= -tol
     feas = touch.any(axis=(0, 1)) & fixed_ok
-    lam = np.zeros((2, B))
-    area = np.zeros(B)
     if not centroid:
-        return feas, lam, area
+        return feas, np.zeros((2, B)), np.zeros(B)
 
     # Area and centroid from the edges alone: with r any point, edge j (length L_j, midpoint
     # M_j, distance h_j from r to its line) and r span a triangle of area L_j h_j / 2 and
@@ -418,16 +417,12 @@ def _polygon_block(
     with np.errstate(invalid="ignore"):
         s_mid = np.where(touch, 0.5 * (lo + hi), 0.0)
     q = np.where(touch, offs, 0.0)
-    mx = q * ux - s_mid * uy
-    my = q * uy + s_mid * ux
-    count = np.maximum(touch.sum(axis=(0, 1)), 1)
-    rx = mx.sum(axis=(0, 1)) / count
-    ry = my.sum(axis=(0, 1)) / count
-    seg = np.where(length > 0, length, 0.0)
-    mx -= rx
-    my -= ry
-    h = q - rx * ux - ry * uy
+    M = q[:, :, None] * U + s_mid[:, :, None] * D  # (side, i, xy, B): edge midpoints
+    r = M.sum(axis=(0, 1)) / np.maximum(touch.sum(axis=(0, 1)), 1)  # (xy, B)
+    M -= r
+    h = q - (r * U).sum(axis=1)
     h[1] *= -1.0  # the lower line's outward normal is -u
+    seg = np.where(length > 0, length, 0.0)
     wt = seg * h
     area2 = wt.sum(axis=(0, 1))
     perim = seg.sum(axis=(0, 1))
@@ -437,8 +432,7 @@ def _polygon_block(
     wt = np.where(good, wt, seg)
     norm = np.where(good, 1.5 * area2, perim)
     with np.errstate(divide="ignore", invalid="ignore"):
-        lam[0] = rx + np.where(norm > 0, (wt * mx).sum(axis=(0, 1)) / norm, 0.0)
-        lam[1] = ry + np.where(norm > 0, (wt * my).sum(axis=(0, 1)) / norm, 0.0)
+        lam = r + np.where(norm > 0, (wt[:, :, None] * M).sum(axis=(0, 1)) / norm, 0.0)
     area = np.where(good & feas, 0.5 * area2, 0.0)
     return feas, lam, area
 
@@ -706,15 +700,15 @@ def distribute(
 
         # Whatever the method, landing outside the bounds by more than tol is a failure.
         viol = np.maximum(lo - t, t - up)
-        worst = np.argmax(np.where(np.isnan(viol), np.inf, viol), axis=0)
-        cols = np.arange(t.shape[1])
-        violated = (status == 0) & ~(viol[worst, cols] <= tol)
+        violated = (status == 0) & ~(viol.max(axis=0) <= tol)
         status[violated] = _BOUND_VIOLATED
-        t_w, lo_w, up_w = t[worst, cols], lo[worst, cols], up[worst, cols]
-        cable[c] = np.where(violated, worst, -1)
-        value[c] = t_w
-        bound[c] = np.where(t_w < lo_w, lo_w, up_w)
-
+        if (status == _BOUND_VIOLATED).any():  # the worst cable, for message()
+            worst = np.argmax(np.where(np.isnan(viol), np.inf, viol), axis=0)
+            cols = np.arange(t.shape[1])
+            t_w, lo_w, up_w = t[worst, cols], lo[worst, cols], up[worst, cols]
+            cable[c] = np.where(violated, worst, -1)
+            value[c] = t_w
+            bound[c] = np.where(t_w < lo_w, lo_w, up_w)
         failed = status != 0
         t = np.clip(np.where(failed, closed, t), lo, up)
         out_t[c] = t.T
