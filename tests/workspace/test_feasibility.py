@@ -70,10 +70,13 @@ def test_kernel_agrees_with_linprog_on_random_systems(lp, rng, m):
         rng.normal(scale=8.0, size=(n, 6)),
     )
     lower, upper = np.full(m, 1.0), np.full(m, 4.0)
-    N, T, singular = kernel.null_space(A, f[:, :, None])
+    N, T, singular = kernel.null_space(A.transpose(1, 2, 0), f.T[:, None, :])
     got = kernel.check(N, T, lower[:, None], upper[:, None], margin=True)
     ref = np.array([lp["feasible"](A[i], f[i], lower, upper) for i in range(n)])
     np.testing.assert_array_equal(got.feasible, ref)
+    # The shortcut (an explicit solution well inside the bounds) gives the same answer.
+    quick = kernel.check(N, T, lower[:, None], upper[:, None])
+    np.testing.assert_array_equal(quick.feasible, ref)
     assert not singular.any()
     assert ref.any() and not ref.all()
     margins = np.array([lp["margin"](A[i], f[i], lower, upper) for i in range(40)])
@@ -89,7 +92,7 @@ def test_kernel_handles_a_dependent_basis_and_a_singular_matrix(lp, rng):
     A[n // 2 :, 5] = A[n // 2 :, 4]
     t_in = rng.uniform(1.0, 4.0, (n, 8))
     f = np.einsum("nij,nj->ni", A, t_in) + rng.normal(scale=0.5, size=(n, 6))
-    N, T, singular = kernel.null_space(A, f[:, :, None])
+    N, T, singular = kernel.null_space(A.transpose(1, 2, 0), f.T[:, None, :])
     lower, upper = np.full((8, 1), 1.0), np.full((8, 1), 4.0)
     got = kernel.check(N, T, lower, upper, excluded=singular)
     np.testing.assert_array_equal(singular, np.arange(n) >= n // 2)
@@ -120,8 +123,8 @@ def test_geometry_of_the_hot_path_equals_cablesag_geometry(cogiro, lp, rng):
         else:
             A, f, vertical = kernel.simplified_system(cab, wrench, cogiro.w)
             assert not vertical.any()
-        np.testing.assert_allclose(A, A_ref, rtol=1e-12, atol=1e-12)
-        np.testing.assert_allclose(f[..., 0], f_ref, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(A.transpose(2, 0, 1), A_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(f[:, 0, :].T, f_ref, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(cab.x_b.T, g.x_b, rtol=1e-13)
     np.testing.assert_allclose(cab.z_b.T, g.z_b, rtol=1e-13, atol=1e-13)
 
@@ -133,7 +136,7 @@ def test_simplified_equilibrium_holds_with_the_paper_cable_forces(cogiro, rng):
     cab = kernel.CableArrays.build(cogiro.anchors, cogiro.attachments, R, com - cogiro.com)
     w_ext = geo.external_wrench(cogiro, mass=MASS)
     A, f, _ = kernel.simplified_system(cab, w_ext[None], cogiro.w)
-    H = np.linalg.lstsq(A[0], f[0, :, 0], rcond=None)[0]
+    H = np.linalg.lstsq(A[:, :, 0], f[:, 0, 0], rcond=None)[0]
     g = geo.cable_geometry(cogiro, com[0] - cogiro.com)
     V = H * g.z_b / g.x_b + 0.5 * cogiro.w * g.L
     forces = -(H[:, None] * g.h)

@@ -40,6 +40,9 @@ X_B_MIN = 1e-9
 # Entries of W_B^-1 W_N above this mean the first six columns are nearly dependent at that pose:
 # its null space is recomputed from an SVD.
 _PIVOT_LIMIT = 1e8
+# Elimination without pivoting is kept where every pivot is at least this share of the largest
+# entry of its column (multipliers <= 100); other poses get a pivoted LU.
+_PIVOT_RTOL = 1e-2
 # Relative singular value below which the wrench matrix counts as rank-deficient.
 _RANK_RTOL = 1e-12
 
@@ -86,22 +89,22 @@ class CableArrays:
 
 
 def _matrix(cab: CableArrays, scale: FloatArray) -> FloatArray:
-    """Wrench matrix with columns [d_i; Rb_i x d_i] / scale_i, shape (n, 6, m)."""
+    """Wrench matrix with columns [d_i; Rb_i x d_i] / scale_i, batch last: shape (6, m, n)."""
     m, n = cab.dx.shape
-    ux, uy, uz = cab.dx / scale, cab.dy / scale, cab.dz / scale
     rx, ry, rz = (cab.Rb[:, k : k + 1] for k in range(3))
-    A = np.empty((n, 6, m))
-    A[:, 0, :] = ux.T
-    A[:, 1, :] = uy.T
-    A[:, 2, :] = uz.T
-    A[:, 3, :] = (ry * uz - rz * uy).T
-    A[:, 4, :] = (rz * ux - rx * uz).T
-    A[:, 5, :] = (rx * uy - ry * ux).T
+    A = np.empty((6, m, n))
+    ux, uy, uz = A[0], A[1], A[2]
+    np.divide(cab.dx, scale, out=ux)
+    np.divide(cab.dy, scale, out=uy)
+    np.divide(cab.dz, scale, out=uz)
+    A[3] = ry * uz - rz * uy
+    A[4] = rz * ux - rx * uz
+    A[5] = rx * uy - ry * ux
     return A
 
 
 def massless_system(cab: CableArrays, wrench: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Massless equilibrium ``W t = -w_ext``.
+    """Massless equilibrium ``W t = -w_ext``, batch last.
 
     Parameters
     ----------
@@ -111,18 +114,18 @@ def massless_system(cab: CableArrays, wrench: FloatArray) -> tuple[FloatArray, F
 
     Returns
     -------
-    W : ndarray, shape (n, 6, m)
-    f : ndarray, shape (n, 6, v)
+    W : ndarray, shape (6, m, n)
+    f : ndarray, shape (6, v, n)
         Right-hand sides [N, N m].
     """
     n = cab.dx.shape[1]
-    return _matrix(cab, cab.L), np.broadcast_to(-wrench.T, (n, 6, wrench.shape[0]))
+    return _matrix(cab, cab.L), np.broadcast_to(-wrench.T[:, :, None], (6, wrench.shape[0], n))
 
 
 def simplified_system(
     cab: CableArrays, wrench: FloatArray, w: FloatArray
 ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """Simplified equilibrium (eq. 20, 23).
+    """Simplified equilibrium (eq. 20, 23), batch last.
 
     ``W diag(L / x_b) H = -w_ext + sum_i (w_i L_i / 2) [e_z; Rb_i x e_z]``.
 
@@ -136,9 +139,9 @@ def simplified_system(
 
     Returns
     -------
-    W_s : ndarray, shape (n, 6, m)
+    W_s : ndarray, shape (6, m, n)
         Columns [d_i; Rb_i x d_i] / x_b,i, that is W diag(L / x_b).
-    f_s : ndarray, shape (n, 6, v)
+    f_s : ndarray, shape (6, v, n)
     vertical : ndarray of bool, shape (n,)
         A cable of the pose is vertical: the analysis is undefined there.
     """
@@ -146,25 +149,56 @@ def simplified_system(
     x_b = np.where(vertical_cable, 1.0, cab.x_b)
     half = 0.5 * w[:, None] * cab.L  # w_i L_i / 2 [N], (m, n)
     n = cab.dx.shape[1]
-    carried = np.zeros((n, 6))
-    carried[:, 2] = half.sum(axis=0)
-    carried[:, 3] = cab.Rb[:, 1] @ half  # Rb x e_z = (Rb_y, -Rb_x, 0)
-    carried[:, 4] = -(cab.Rb[:, 0] @ half)
-    f = carried[:, :, None] - wrench.T[None, :, :]
+    carried = np.zeros((6, 1, n))
+    carried[2, 0] = half.sum(axis=0)
+    carried[3, 0] = cab.Rb[:, 1] @ half  # Rb x e_z = (Rb_y, -Rb_x, 0)
+    carried[4, 0] = -(cab.Rb[:, 0] @ half)
+    f = carried - wrench.T[:, :, None]
     vertical: NDArray[np.bool_] = np.asarray(vertical_cable.any(axis=0))
     return _matrix(cab, x_b), f, vertical
 
 
-def null_space(A: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """Null-space basis and particular solutions of ``A t = f`` for a batch.
+def _eliminate(A: FloatArray, f: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """``A_B^-1 [A_N, f]`` by Gauss-Jordan elimination without pivoting, batch last.
 
-    One LU solve with the first six columns as basis gives ``N = [-A_B^-1 A_N; I]`` and
-    ``t_p = [A_B^-1 f; 0]``; poses where that basis is nearly singular are redone with an SVD.
+    Much faster than one LAPACK call per pose; poses where a pivot falls below
+    `_PIVOT_RTOL` times the largest entry left in its column (where pivoting would matter)
+    are flagged for the pivoted solve.
+    """
+    rows, m, n = A.shape
+    M = np.empty((rows, m - rows + f.shape[1], n))
+    M[:, : m - rows] = A[:, rows:]
+    M[:, m - rows :] = f
+    B = A[:, :rows].copy()
+    column = np.abs(B).max(axis=0)  # (rows, n): scale of each basis column
+    flagged = np.zeros(n, dtype=bool)
+    for k in range(rows):
+        piv = B[k, k]
+        size = np.abs(piv)
+        flagged |= ~(size >= _PIVOT_RTOL * np.abs(B[k:, k]).max(axis=0))
+        flagged |= ~(size > 1e-10 * column[k])  # (nearly) dependent columns
+        inv = 1.0 / np.where(piv == 0.0, 1.0, piv)
+        B[k, k + 1 :] *= inv
+        M[k] *= inv
+        below = B[k + 1 :, k : k + 1]
+        B[k + 1 :, k + 1 :] -= below * B[k, None, k + 1 :]
+        M[k + 1 :] -= below * M[k, None]
+    for k in range(rows - 1, 0, -1):
+        M[:k] -= B[:k, k : k + 1] * M[k, None]
+    return M, flagged
+
+
+def null_space(A: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Null-space basis and particular solutions of ``A t = f`` for a batch (batch last).
+
+    With the first six columns as basis, ``N = [-A_B^-1 A_N; I]`` and ``t_p = [A_B^-1 f; 0]``:
+    by elimination without pivoting where that is safe, a pivoted LU elsewhere, and an SVD
+    where the basis is nearly singular.
 
     Parameters
     ----------
-    A : ndarray, shape (n, 6, m)
-    f : ndarray, shape (n, 6, v)
+    A : ndarray, shape (6, m, n)
+    f : ndarray, shape (6, v, n)
 
     Returns
     -------
@@ -175,35 +209,43 @@ def null_space(A: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray, ND
     singular : ndarray of bool, shape (n,)
         The wrench matrix has rank < 6 (to 1e-12 relative): the pose is counted infeasible.
     """
-    n, rows, m = A.shape
+    rows, m, n = A.shape
     k = m - rows
-    v = f.shape[2]
-    rhs = np.concatenate([A[:, :, rows:], f], axis=2)
-    try:
-        X = np.linalg.solve(A[:, :, :rows], rhs)
-        redo = ~np.isfinite(X).all(axis=(1, 2))
+    v = f.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        X, redo = _eliminate(A, f)  # (rows, k + v, n)
+        redo |= ~np.isfinite(X).all(axis=(0, 1))
         if k:
-            redo |= np.abs(X[:, :, :k]).max(axis=(1, 2)) > _PIVOT_LIMIT
-    except np.linalg.LinAlgError:
-        X = np.zeros((n, rows, k + v))
-        redo = np.ones(n, dtype=bool)
+            redo |= ~(np.abs(X[:, :k]).max(axis=(0, 1)) <= _PIVOT_LIMIT)
     N = np.zeros((k, m, n))
     T = np.zeros((v, m, n))
-    for j in range(k):
-        N[j, :rows] = -X[:, :, j].T
-        N[j, rows + j] = 1.0
-    for j in range(v):
-        T[j, :rows] = X[:, :, k + j].T
     singular = np.zeros(n, dtype=bool)
     if redo.any():
         idx = np.flatnonzero(redo)
-        U, S, Vt = np.linalg.svd(A[idx], full_matrices=True)
-        rank_ok = S[:, -1] > _RANK_RTOL * S[:, 0]
-        singular[idx] = ~rank_ok
+        Ai = np.ascontiguousarray(A[:, :, idx].transpose(2, 0, 1))  # (p, rows, m)
+        fi = np.ascontiguousarray(f[:, :, idx].transpose(2, 0, 1))  # (p, rows, v)
+        svd = np.ones(idx.size, dtype=bool)
+        try:
+            Xi = np.linalg.solve(Ai[:, :, :rows], np.concatenate([Ai[:, :, rows:], fi], axis=2))
+            svd = ~np.isfinite(Xi).all(axis=(1, 2))
+            if k:
+                svd |= ~(np.abs(Xi[:, :, :k]).max(axis=(1, 2)) <= _PIVOT_LIMIT)
+            X[:, :, idx] = Xi.transpose(1, 2, 0)
+        except np.linalg.LinAlgError:
+            pass
+    for j in range(k):
+        N[j, :rows] = -X[:, j]
+        N[j, rows + j] = 1.0
+    for j in range(v):
+        T[j, :rows] = X[:, k + j]
+    if redo.any() and svd.any():
+        sub = idx[svd]
+        U, S, Vt = np.linalg.svd(Ai[svd], full_matrices=True)
+        singular[sub] = ~(S[:, -1] > _RANK_RTOL * S[:, 0])
         S_safe = np.where(S > 0, S, 1.0)
-        coeff = np.einsum("nji,njv->niv", U, f[idx]) / S_safe[:, :, None]
-        T[:, :, idx] = np.einsum("nim,niv->vmn", Vt[:, :rows, :], coeff)
-        N[:, :, idx] = np.swapaxes(Vt[:, rows:, :], 0, 1).transpose(0, 2, 1)
+        coeff = np.einsum("nji,njv->niv", U, fi[svd]) / S_safe[:, :, None]
+        T[:, :, sub] = np.einsum("nim,niv->vmn", Vt[:, :rows, :], coeff)
+        N[:, :, sub] = Vt[:, rows:, :].transpose(1, 2, 0)
     return N, T, singular
 
 
@@ -259,6 +301,45 @@ def _coefficients(N: FloatArray) -> tuple[list[NDArray[np.intp]], list[FloatArra
     )
 
 
+def _certified(
+    N: FloatArray, T: FloatArray, mid: FloatArray, half: FloatArray
+) -> NDArray[np.bool_]:
+    """Poses shown feasible by one explicit solution well inside the bounds.
+
+    The solution of ``A t = f`` nearest the middle of the bounds, in the norm scaled by the
+    half-ranges, is ``t_p + N lam`` with ``lam`` from a k x k system; where it lies within
+    the bounds (with a relative inner margin above the rounding) the pose is feasible, and
+    the elementary-vector test is not needed there.
+    """
+    k, n = N.shape[0], T.shape[2]
+    ok = np.broadcast_to((half > 0).all(axis=0), (n,)).copy()
+    wgt = 1.0 / np.where(half > 0, half, 1.0) ** 2
+    inner = half * (1.0 - 1e3 * RTOL)
+    if k == 0:
+        for v in range(T.shape[0]):
+            ok &= (np.abs(T[v] - mid) <= inner).all(axis=0)
+        return ok
+    wN = [wgt * N[j] for j in range(k)]
+    G = [[(wN[a] * N[b]).sum(axis=0) for b in range(k)] for a in range(k)]
+    for v in range(T.shape[0]):
+        d = T[v] - mid
+        rhs = [-(wN[a] * d).sum(axis=0) for a in range(k)]
+        if k == 1:
+            lam = [rhs[0] / np.where(G[0][0] > 0, G[0][0], 1.0)]
+        else:
+            det = G[0][0] * G[1][1] - G[0][1] * G[1][0]
+            safe = np.where(det > 0, det, 1.0)
+            lam = [
+                (G[1][1] * rhs[0] - G[0][1] * rhs[1]) / safe,
+                (G[0][0] * rhs[1] - G[1][0] * rhs[0]) / safe,
+            ]
+            ok &= det > 0
+        for j in range(k):
+            d += N[j] * lam[j]
+        ok &= (np.abs(d) <= inner).all(axis=0)
+    return ok
+
+
 def check(
     N: FloatArray,
     T: FloatArray,
@@ -281,8 +362,40 @@ def check(
     excluded : ndarray of bool, shape (n,), optional
         Poses to report infeasible whatever the numbers (singular or vertical cables).
     """
+    n = T.shape[2]
+    if not margin and n > 0:
+        # Most poses inside the workspace are settled by one explicit solution; the full
+        # test runs on the others only.
+        mid = 0.5 * (lower + upper)
+        half = 0.5 * (upper - lower)
+        sure = _certified(N, T, mid, half)
+        rest = np.flatnonzero(~sure)
+        feasible = sure
+        if rest.size:
+
+            def cols(a: FloatArray) -> FloatArray:
+                return a if a.shape[-1] == 1 else a[..., rest]
+
+            sub = _full(N[:, :, rest], T[:, :, rest], cols(lower), cols(upper), margin=False)
+            feasible[rest] = sub.feasible
+        if excluded is not None:
+            feasible &= ~excluded
+        return Check(feasible=feasible, margin=None)
+    out = _full(N, T, lower, upper, margin=margin)
+    feasible, worst = out.feasible, out.margin
+    if excluded is not None:
+        feasible &= ~excluded
+        if worst is not None:
+            worst[excluded] = -np.inf
+    return Check(feasible=feasible, margin=worst)
+
+
+def _full(
+    N: FloatArray, T: FloatArray, lower: FloatArray, upper: FloatArray, *, margin: bool
+) -> Check:
+    """The elementary-vector test (and margin) on every pose."""
+    n = T.shape[2]
     idx, coef = _coefficients(N)
-    n = N.shape[2] if N.shape[0] else T.shape[2]
     mid = 0.5 * (lower + upper)
     half = 0.5 * (upper - lower)  # (m, 1) or (m, n): gathered per circuit, never broadcast
     absc = [np.abs(c) for c in coef]
@@ -313,8 +426,4 @@ def check(
             np.subtract(cap, s, out=s)
             s *= norm
             np.minimum(worst, s.min(axis=0), out=worst)
-    if excluded is not None:
-        feasible &= ~excluded
-        if worst is not None:
-            worst[excluded] = -np.inf
     return Check(feasible=feasible, margin=worst)
