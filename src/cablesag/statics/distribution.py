@@ -26,6 +26,8 @@ See ``docs/tension-distribution.md`` for the polygon construction and the tolera
 from __future__ import annotations
 
 import enum
+import functools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -193,14 +195,15 @@ def _prepare(
     for name, arr in (("lower", lo), ("upper", up)):
         if arr.ndim and arr.shape[-1] != 1:  # scalars and trailing 1 broadcast over cables
             require_shape(name, arr, (m,), what=f"m = {m} cables, from W")
+    shapes = {Wa.shape[:-2], fa.shape[:-1], lo.shape[:-1], up.shape[:-1]}
     try:
-        batch = np.broadcast_shapes(Wa.shape[:-2], fa.shape[:-1], lo.shape[:-1], up.shape[:-1])
+        batch = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*shapes)
     except ValueError as exc:
         raise ValueError(
             f"batch shapes do not broadcast together: W {Wa.shape}, f {fa.shape}, "
             f"lower {lo.shape}, upper {up.shape}"
         ) from exc
-    size = int(np.prod(batch))
+    size = math.prod(batch)
     Wb = np.broadcast_to(Wa, (*batch, n, m)).reshape(size, n, m)
     fb = np.broadcast_to(fa, (*batch, n)).reshape(size, n)
     lob = np.broadcast_to(lo[..., None] if lo.ndim == 0 else lo, (*batch, m)).reshape(size, m)
@@ -253,7 +256,7 @@ def _factor(W: FloatArray) -> _QR:
     for j in range(B):
         qr, tau, _, _ = lapack.dgeqrf(W[j].T)
         Q[j], _, _ = lapack.dorgqr(np.hstack([qr, pad]), tau)
-        R[j] = np.triu(qr[:n])
+        R[j] = qr[:n]  # only the upper triangle is ever read
     diag = np.abs(np.diagonal(R, axis1=1, axis2=2))
     rank_ok = np.all(diag > RANK_RTOL * np.sqrt(np.einsum("bnm,bnm->bn", W, W)), axis=1)
     return _QR(R=R, rank_ok=rank_ok, Q=Q)
@@ -295,16 +298,25 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
     """
     n, p, B = rhs.shape
     k = m - n if null else 0
-    # Forward substitution with R^T (lower triangular), vectorised over the batch. (LAPACK's
-    # trtrs would wake OpenBLAS threads for a 6 x 6 system, which costs milliseconds on a
-    # busy machine.)
-    R = qr.R if qr.Q is None else qr.R.transpose(1, 2, 0)  # (n, n, B)
     X = np.zeros((m, p + k, B))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for i in range(n):
-            acc = rhs[i] - np.einsum("jb,jpb->pb", R[:i, i], X[:i, :p]) if i else rhs[0]
-            X[i, :p] = acc / R[i, i]
-    if not qr.rank_ok.all():
+    if qr.Q is not None:
+        # Forward substitution with R^T, pose by pose in plain floats: cheaper than numpy calls
+        # on 6 x 6 systems, and LAPACK's trtrs would wake OpenBLAS threads (milliseconds on a
+        # busy machine).
+        for j in np.flatnonzero(qr.rank_ok):
+            Rj = qr.R[j].tolist()
+            for c, col in enumerate(rhs[:, :, j].T.tolist()):
+                y: list[float] = []
+                for i in range(n):
+                    y.append((col[i] - sum(Rj[a][i] * y[a] for a in range(i))) / Rj[i][i])
+                X[:n, c, j] = y
+    else:
+        R = qr.R
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for i in range(n):  # forward substitution with R^T, vectorised over the batch
+                acc = rhs[i] - np.einsum("jb,jpb->pb", R[:i, i], X[:i, :p]) if i else rhs[0]
+                X[i, :p] = acc / R[i, i]
+    if qr.Q is None and not qr.rank_ok.all():
         X[:n, :p] = np.where(qr.rank_ok, X[:n, :p], 0.0)  # keep inf and NaN out of Q
     if qr.Q is not None:
         # einsum, not matmul: no BLAS threads to wake for these tiny products.
@@ -385,12 +397,12 @@ def _polygon_block(
     # Axis order (k, i, B): slab k cutting line i. C = u_k . d_i (a sine), G = u_k . u_i.
     C = np.einsum("kcb,icb->kib", U, D)
     G = np.einsum("kcb,icb->kib", U, U)
-    diag = np.arange(m)
+    eye = _eye3(m)
     with np.errstate(divide="ignore", invalid="ignore"):
         invC = np.divide(1.0, C, out=C)
         reach = np.abs(invC)
         parallel = reach >= 1.0 / _PARALLEL_RTOL
-        parallel[diag, diag] = False  # a slab never cuts its own lines
+        parallel &= ~eye  # a slab never cuts its own lines
         reach *= half[:, None]
         # Line i meets slab k for s in (mid_k - G q_i) / C +- reach.
         G_C = G * invC
@@ -399,8 +411,8 @@ def _polygon_block(
         s_lo = start[None] - G_C[None] * offs[:, None]
         reach *= 2.0
         s_hi = s_lo + reach[None]
-    s_lo[:, diag, diag] = -np.inf
-    s_hi[:, diag, diag] = np.inf
+    np.copyto(s_lo, -np.inf, where=eye)
+    np.copyto(s_hi, np.inf, where=eye)
     if parallel.any():
         _parallel_cuts(np.nonzero(parallel), G, offs, mid, half, tol_k, s_lo, s_hi)
     lo = s_lo.max(axis=1)  # (2, m, B): end points of the edge on each line
@@ -435,6 +447,12 @@ def _polygon_block(
         lam = r + np.where(norm > 0, (wt[:, :, None] * M).sum(axis=(0, 1)) / norm, 0.0)
     area = np.where(good & feas, 0.5 * area2, 0.0)
     return feas, lam, area
+
+
+@functools.cache
+def _eye3(m: int) -> NDArray[np.bool_]:
+    """Identity mask (m, m, 1), to mark a slab against its own lines."""
+    return np.eye(m, dtype=bool)[:, :, None]
 
 
 def _replace_fixed(
