@@ -297,7 +297,7 @@ def test_infeasible_poses_are_reported(cogiro, method):
             assert "infeasible" in msg
         else:
             assert res.status[j] == DistributionStatus.BOUND_VIOLATED
-            assert "bound violated, cable" in msg
+            assert "bound violated, cable index" in msg
 
 
 @pytest.mark.parametrize("method", METHODS)

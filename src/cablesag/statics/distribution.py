@@ -150,15 +150,15 @@ class DistributionResult:
         if status is DistributionStatus.SOLVER_FAILED:
             return f"{self.method}: the DAQP solver failed, exit flag {flag} ({_daqp_flag(flag)})"
         side = "below its lower" if value < bound else "above its upper"
-        if flag > 0:
-            return (
-                f"{self.method}: bound violated, cable {cable} is at {value:.9g}, {side} bound "
-                f"{bound:.9g}, after fixing {flag} cable(s) at their bounds fewer than n remain"
-            )
-        return (
-            f"{self.method}: bound violated, cable {cable} is at {value:.9g}, {side} bound "
-            f"{bound:.9g}"
+        what = (
+            f"{self.method}: bound violated, cable index {cable} is at {value:.9g}, {side} "
+            f"bound {bound:.9g}"
         )
+        if flag > 0:
+            return f"{what}; after fixing {flag} cable(s) at their bounds fewer than n remain"
+        if flag < 0:
+            return f"{what}; the wrench matrix of the cables left free is rank-deficient"
+        return what
 
 
 def _daqp_flag(flag: int) -> str:
