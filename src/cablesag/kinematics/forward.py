@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cablesag import cables, geometry
+from cablesag import geometry
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -34,6 +34,7 @@ from cablesag._validation import (
     require_positive,
     require_shape,
 )
+from cablesag.cables.elastic_catenary import _forward_kernel
 
 __all__ = [
     "REASONS",
@@ -63,21 +64,12 @@ _MAX_ANGLE_STEP = 0.5  # [rad] largest change of an Euler angle in one step
 _START_SHIFTS = (1e-7, 1e-4, 1e-2)  # downward nudges of a failing start, x the step limit
 _BOUNDS_MARGIN = 0.5  # the frame: bounds enlarged by this fraction of their extent per side
 
-_EZ = np.array([0.0, 0.0, 1.0])
-_WARM_STEPS = 10  # Newton steps on a warm-started cable before handing it to the model's solver
-_WARM_REACH = 0.3  # largest relative change of H predicted for a warm start
-_WARM_TOL = 1e-11  # relative step at which a warm-started cable is solved (error ~ step^2)
-_CABLE_FIELDS = (
-    "H",
-    "V",
-    "converged",
-    "tension_A",
-    "tension_B",
-    "dH_dx",
-    "dH_dz",
-    "dV_dx",
-    "dV_dz",
-)
+_Bool = NDArray[np.bool_]
+
+# Relative Newton step at which each cable's forward problem stops: its error is then ~ step^2
+# (1e-16), its stiffness ~ step (1e-8, the size of a platform stiffness entry's round-off).
+_CABLE_TOL = 1e-8
+_CABLE_MAX_ITER = 50
 
 
 @dataclass(frozen=True, eq=False)
@@ -218,45 +210,6 @@ class _Warm:
     k: FloatArray
 
 
-@dataclass
-class _CableForces:
-    """Forward solution of every cable of a flat batch: forces, stiffness, convergence."""
-
-    H: FloatArray
-    V: FloatArray
-    converged: NDArray[np.bool_]
-    dH_dx: FloatArray
-    dH_dz: FloatArray
-    dV_dx: FloatArray
-    dV_dz: FloatArray
-    tension_A: FloatArray
-    tension_B: FloatArray
-
-    @classmethod
-    def empty(cls, shape: tuple[int, ...]) -> _CableForces:
-        z = np.zeros(shape)
-        return cls(z, z.copy(), np.zeros(shape, dtype=bool), *(z.copy() for _ in range(6)))
-
-    @classmethod
-    def from_forward(cls, fw: Any) -> _CableForces:
-        return cls(**{key: np.array(getattr(fw, key)) for key in _CABLE_FIELDS})
-
-    def put(self, flat: NDArray[np.intp], H: FloatArray, V: FloatArray, *k: FloatArray) -> None:
-        for name, value in zip(
-            ("H", "V", "dH_dx", "dH_dz", "dV_dx", "dV_dz"), (H, V, *k), strict=True
-        ):
-            getattr(self, name).reshape(-1)[flat] = value
-        self.converged.reshape(-1)[flat] = True
-
-    def put_forward(self, flat: NDArray[np.intp], fw: Any) -> None:
-        for name in _CABLE_FIELDS:
-            getattr(self, name).reshape(-1)[flat] = getattr(fw, name)
-
-    def finish(self, L0: FloatArray, w: FloatArray) -> None:
-        self.tension_B = np.hypot(self.H, self.V)
-        self.tension_A = np.hypot(self.H, self.V - w * L0)
-
-
 class _Equations:
     """The platform's equilibrium equations for one robot, on flat batches."""
 
@@ -264,23 +217,31 @@ class _Equations:
         self, robot: Any, mass: FloatArray, applied: FloatArray | None, L0: FloatArray
     ) -> None:
         self.robot = robot
-        self.model = cables.model("elastic-catenary")
         self.L0 = L0  # (K, m)
         self.mass = mass  # (K,)
         self.applied = applied  # (K, 6) or None
         self.EA = np.asarray(robot.EA, dtype=float)
         self.w = np.asarray(robot.w, dtype=float)
         self.c = np.asarray(robot.com, dtype=float)
-        attachments = np.asarray(robot.attachments, dtype=float)
-        weight = mass * float(robot.gravity)
+        self.gravity = float(robot.gravity)
+        self.anchors = np.asarray(robot.anchors, dtype=float)
+        self.attachments = np.asarray(robot.attachments, dtype=float)
+        self._per_cable: dict[int, tuple[FloatArray, FloatArray]] = {}
+        weight = mass * self.gravity
         if applied is not None:
             weight = np.maximum(weight, np.linalg.norm(applied[:, :3], axis=-1))
-        size = float(np.max(np.linalg.norm(attachments - self.c, axis=-1)))
+        size = float(np.max(np.linalg.norm(self.attachments - self.c, axis=-1)))
         self.size = size if size > 0 else 1.0
         # Scaling of the residual: forces by the weight, moments by weight x platform size.
         self.scale = np.empty((len(mass), 6))
         self.scale[:, :3] = 1.0 / weight[:, None]
         self.scale[:, 3:] = 1.0 / (weight[:, None] * self.size)
+
+    def _cable_constants(self, k: int) -> tuple[FloatArray, FloatArray]:
+        """EA and w of every cable of k poses, flat (k m,), made once per batch size."""
+        if k not in self._per_cable:
+            self._per_cable[k] = (np.tile(self.EA, k), np.tile(self.w, k))
+        return self._per_cable[k]
 
     def evaluate(
         self,
@@ -288,78 +249,75 @@ class _Equations:
         index: NDArray[np.intp],
         warm: _Warm | None = None,
     ) -> _State:
-        """Wrench residual and its Jacobian at poses ``q`` (K, 6) of batch members ``index``."""
+        """Wrench residual and its Jacobian at poses ``q`` (K, 6) of batch members ``index``.
+
+        Inputs were validated once by the public functions: this runs the check-free
+        internals of the geometry and of the cable model.
+        """
+        K = len(q)
         position, euler = q[:, :3], q[:, 3:]
-        g = geometry.cable_geometry(self.robot, position, euler)
-        R = g.R
+        R = geometry._rotation_from_euler(euler)
+        Rb, _, _, x_b, z_b, L, h = geometry._chords(self.anchors, self.attachments, position, R)
         L0 = self.L0[index]
         with np.errstate(all="ignore"):
-            fw = self._cables(g.x_b, g.z_b, L0, warm)
-        H, V = np.asarray(fw.H, dtype=float), np.asarray(fw.V, dtype=float)
-        finite = np.isfinite(H) & np.isfinite(V)
-        cables_ok = np.all(np.asarray(fw.converged, dtype=bool) & finite, axis=-1)
-        H = np.where(finite, H, 0.0)
-        V = np.where(finite, V, 0.0)
-        h, Rb, x_b = g.h, g.Rb, g.x_b
-        f = -(H[..., None] * h + V[..., None] * _EZ)  # (K, m, 3)
-
-        wext = np.asarray(
-            geometry.external_wrench(
-                self.robot,
-                euler,
-                mass=self.mass[index],
-                applied=None if self.applied is None else self.applied[index],
-            ),
-            dtype=float,
-        )
-        r = np.concatenate([f.sum(axis=1), np.cross(Rb, f).sum(axis=1)], axis=-1) + wext
-
-        # Cable stiffness in the world: K_i = -df_i/dB_i (K, m, 3, 3).
-        dH_dx, dH_dz = _clean(fw.dH_dx), _clean(fw.dH_dz)
-        dV_dx, dV_dz = _clean(fw.dV_dx), _clean(fw.dV_dz)
-        # H/x_b is the lateral stiffness of the cable; for a vertical cable its limit is dH/dx_b.
-        tiny = 1e-9 * np.maximum(g.L, 1.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
+            H, V, dH_dx, dH_dz, dV_dx, dV_dz, cables_ok = self._cables(x_b, z_b, L0, warm)
+            tension_B = np.hypot(H, V)
+            tension_A = np.hypot(H, V - self.w * L0)
+            # H/x_b is the lateral stiffness; for a vertical cable its limit is dH/dx_b.
+            tiny = 1e-9 * np.maximum(L, 1.0)
             lateral = np.where(x_b > tiny, H / np.where(x_b > tiny, x_b, 1.0), dH_dx)
-        hh = h[..., :, None] * h[..., None, :]
-        Ih = np.diag([1.0, 1.0, 0.0])
-        Kc = (
-            dH_dx[..., None, None] * hh
-            + dH_dz[..., None, None] * (h[..., :, None] * _EZ)
-            + lateral[..., None, None] * (Ih - hh)
-            + dV_dx[..., None, None] * (_EZ[:, None] * h[..., None, :])
-            + dV_dz[..., None, None] * np.outer(_EZ, _EZ)
-        )
-        E = geometry.euler_rate_matrix(euler)  # (K, 3, 3)
-        # dB_i/dq = [I, -[Rb_i]x E]  (K, m, 3, 6)
-        dRb = -_skew(Rb) @ E[:, None]  # (K, m, 3, 3)
-        df_dp = -Kc  # (K, m, 3, 3)
-        df_de = -Kc @ dRb
-        J = np.empty((len(q), 6, 6))
-        J[:, :3, :3] = df_dp.sum(axis=1)
-        J[:, :3, 3:] = df_de.sum(axis=1)
-        skew_Rb = _skew(Rb)
-        skew_f = _skew(f)
-        J[:, 3:, :3] = (skew_Rb @ df_dp).sum(axis=1)
-        J[:, 3:, 3:] = (skew_Rb @ df_de - skew_f @ dRb).sum(axis=1)
-        # Gravity's moment (R c) x F_g about the origin turns with the platform.
+        # Cable forces on the platform f_i = -(H_i h_i + V_i e_z) (K, m, 3); h_i is horizontal.
+        f = -H[..., None] * h
+        f[..., 2] = -V
+        skew_Rb = _skew(Rb)  # (K, m, 3, 3)
         Rc = R @ self.c
-        Fg = np.zeros((len(q), 3))
-        Fg[:, 2] = -self.mass[index] * float(self.robot.gravity)
-        dRc = -_skew(Rc) @ E  # (K, 3, 3)
-        J[:, 3:, 3:] += -_skew(Fg) @ dRc
+        r = np.empty((K, 6))
+        r[:, :3] = f.sum(axis=1)
+        r[:, 3:] = (skew_Rb @ f[..., None])[..., 0].sum(axis=1)
+        weight = -self.gravity * self.mass[index]
+        r += geometry._external_wrench(
+            Rc, weight, None if self.applied is None else self.applied[index]
+        )
+
+        # Cable stiffness in the world: K_i = -df_i/dB_i (K, m, 3, 3), from (x_b, z_b) and the
+        # turning of the cable plane (lateral term) about the vertical through A_i.
+        hxy = h[..., :2]
+        Kc = np.zeros((K, len(self.EA), 3, 3))
+        Kc[..., :2, :2] = (dH_dx - lateral)[..., None, None] * (
+            hxy[..., :, None] * hxy[..., None, :]
+        )
+        Kc[..., 0, 0] += lateral
+        Kc[..., 1, 1] += lateral
+        Kc[..., :2, 2] = dH_dz[..., None] * hxy
+        Kc[..., 2, :2] = dV_dx[..., None] * hxy
+        Kc[..., 2, 2] = dV_dz
+        E = geometry._euler_rate_matrix(euler)  # (K, 3, 3)
+        # dB_i/dq = [I, -[Rb_i]x E]  (K, m, 3, 6); df_i/dq = -K_i dB_i/dq.
+        dRb = -skew_Rb @ E[:, None]  # (K, m, 3, 3)
+        K_dRb = Kc @ dRb
+        J = np.empty((K, 6, 6))
+        J[:, :3, :3] = -Kc.sum(axis=1)
+        J[:, :3, 3:] = -K_dRb.sum(axis=1)
+        J[:, 3:, :3] = -(skew_Rb @ Kc).sum(axis=1)
+        J[:, 3:, 3:] = -(skew_Rb @ K_dRb + _skew(f) @ dRb).sum(axis=1)
+        # Gravity's moment (R c) x F_g about the origin turns with the platform:
+        # d/dq = [F_g]x [R c]x E, and [a]x [b]x = b a^T - (a . b) I with F_g = (0, 0, weight).
+        G = np.zeros((K, 3, 3))
+        G[:, :2, 2] = weight[:, None] * Rc[:, :2]
+        G[:, 0, 0] = G[:, 1, 1] = -weight * Rc[:, 2]
+        J[:, 3:, 3:] += G @ E
         return _State(
             r=r,
             J=J,
             E=E,
             H=H,
             V=V,
-            tension_A=np.asarray(fw.tension_A, dtype=float),
-            tension_B=np.asarray(fw.tension_B, dtype=float),
+            tension_A=tension_A,
+            tension_B=tension_B,
             cables_ok=cables_ok,
             com=position + Rc,
-            x_b=g.x_b,
-            z_b=g.z_b,
+            x_b=x_b,
+            z_b=z_b,
             k=np.stack([dH_dx, dH_dz, dV_dx, dV_dz], axis=-1),
         )
 
@@ -369,74 +327,38 @@ class _Equations:
         z_b: FloatArray,
         L0: FloatArray,
         warm: _Warm | None,
-    ) -> _CableForces:
-        """Forward elastic catenaries at the current B_i, warm-started from a nearby iterate.
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, _Bool]:
+        """Forward elastic catenaries at the current B_i (K, m), warm-started from an iterate.
 
         The warm start is the previous iterate's forces moved along its cable stiffness:
-        H0 = H + dH/dx_b dx_b + dH/dz_b dz_b (and V0 alike), off by O(step^2).
-
-        Warm-started cables take Newton steps on Irvine's equations (``cables.irvine``);
-        cold starts, vertical and weightless cables, and any cable whose warm start does not
-        converge within a few steps go to the model's own forward solver.
+        H0 = H + dH/dx_b dx_b + dH/dz_b dz_b (and V0 alike), off by O(step^2). The model's
+        kernel falls back on its own start for any cable where that start does not converge.
+        Returns H, V, the four stiffnesses (finite) and, per pose, whether every cable converged.
         """
-        if warm is None:
-            return _CableForces.from_forward(self.model.forward(x_b, z_b, L0, EA=self.EA, w=self.w))
-        EA = np.broadcast_to(self.EA, x_b.shape)
-        w = np.broadcast_to(self.w, x_b.shape)
-        out = _CableForces.empty(x_b.shape)
-        dx, dz = x_b - warm.x_b, z_b - warm.z_b
-        H0 = warm.H + warm.k[..., 0] * dx + warm.k[..., 1] * dz
-        V0 = warm.V + warm.k[..., 2] * dx + warm.k[..., 3] * dz
-        # Far moves (the prediction changes H by more than a third) start cold instead.
-        near = np.abs(H0 - warm.H) <= _WARM_REACH * warm.H
-        use = near & (x_b > 0) & (w > 0) & (H0 > 0) & np.isfinite(H0) & np.isfinite(V0)
-        idx = np.flatnonzero(use.reshape(-1))
-        rest = np.flatnonzero(~use.reshape(-1))
-        if idx.size:
-            xs, zs, ls = x_b.reshape(-1)[idx], z_b.reshape(-1)[idx], L0.reshape(-1)[idx]
-            eas, ws = EA.reshape(-1)[idx], w.reshape(-1)[idx]
-            H, V = H0.reshape(-1)[idx].copy(), V0.reshape(-1)[idx].copy()
-            done = np.zeros(idx.size, dtype=bool)
-            comp = np.zeros((3, idx.size))
-            act = np.arange(idx.size)
-            for _ in range(_WARM_STEPS):
-                ev = cables.irvine(H[act], V[act], ls[act], eas[act], ws[act])
-                rx, rz = ev.x - xs[act], ev.z - zs[act]
-                a, b, d = ev.dx_dH, ev.dx_dV, ev.dz_dV
-                det = a * d - b * b
-                dH = -(d * rx - b * rz) / det
-                dV = -(a * rz - b * rx) / det
-                scale = ev.tension_A + ev.tension_B
-                ok = np.isfinite(dH) & np.isfinite(dV)
-                comp[:, act] = a, b, d
-                # Damped in log H (at most a factor e per step), as the model's own solver.
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    du = dH / H[act]
-                    damp = np.minimum(1.0, np.minimum(1.0 / np.abs(du), scale / np.abs(dV)))
-                damp = np.where(ok, damp, 0.0)
-                H[act] *= np.exp(np.where(ok, damp * du, 0.0))
-                V[act] += np.where(ok, damp * dV, 0.0)
-                small = ok & (np.abs(dH) <= _WARM_TOL * scale) & (np.abs(dV) <= _WARM_TOL * scale)
-                done[act[small]] = True
-                act = act[ok & ~small]
-                if act.size == 0:
-                    break
-            good = idx[done]
-            a, b, d = comp[:, done]
-            det = a * d - b * b
-            out.put(good, H[done], V[done], d / det, -b / det, -b / det, a / det)
-            rest = np.concatenate([rest, idx[~done]])
-        if rest.size:
-            fw = self.model.forward(
-                x_b.reshape(-1)[rest],
-                z_b.reshape(-1)[rest],
-                L0.reshape(-1)[rest],
-                EA=EA.reshape(-1)[rest],
-                w=w.reshape(-1)[rest],
-            )
-            out.put_forward(rest, fw)
-        out.finish(L0, w)
-        return out
+        shape = x_b.shape
+        EA, w = self._cable_constants(shape[0])
+        H0 = V0 = None
+        if warm is not None:
+            dx, dz = x_b - warm.x_b, z_b - warm.z_b
+            H0 = (warm.H + warm.k[..., 0] * dx + warm.k[..., 1] * dz).reshape(-1)
+            V0 = (warm.V + warm.k[..., 2] * dx + warm.k[..., 3] * dz).reshape(-1)
+        H, V, *k, _, status = _forward_kernel(
+            x_b.reshape(-1),
+            z_b.reshape(-1),
+            L0.reshape(-1),
+            EA,
+            w,
+            H0,
+            V0,
+            tol=_CABLE_TOL,
+            max_iter=_CABLE_MAX_ITER,
+        )
+        finite = np.isfinite(H) & np.isfinite(V)
+        ok = np.all(((status == 0) & finite).reshape(shape), axis=-1)
+        H = np.where(finite, H, 0.0).reshape(shape)
+        V = np.where(finite, V, 0.0).reshape(shape)
+        dH_dx, dH_dz, dV_dx, dV_dz = (np.where(np.isfinite(a), a, 0.0).reshape(shape) for a in k)
+        return H, V, dH_dx, dH_dz, dV_dx, dV_dz, ok
 
     def merit(self, state: _State, index: NDArray[np.intp]) -> FloatArray:
         """Half the squared scaled residual norm; infinite where a cable failed."""
@@ -491,11 +413,6 @@ class _Equations:
         """max(|F| / weight, |M| / (weight x size)) [-]."""
         s = state.r * self.scale[index]
         return np.maximum(np.linalg.norm(s[:, :3], axis=-1), np.linalg.norm(s[:, 3:], axis=-1))
-
-
-def _clean(value: Any) -> FloatArray:
-    arr = np.asarray(value, dtype=float)
-    return np.where(np.isfinite(arr), arr, 0.0)
 
 
 def _solve(A: FloatArray, b: FloatArray) -> FloatArray:
