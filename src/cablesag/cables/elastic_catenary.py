@@ -27,6 +27,9 @@ from cablesag.cables._base import (
 
 _EPS = np.finfo(np.float64).eps
 _CAT_SLACK = 0.1
+# A caller's start whose first Newton step is larger than this (relative) is replaced by the
+# model's own: Newton from there costs more than from the model's start.
+_WARM_STEP = 0.3
 
 
 @dataclass(frozen=True)
@@ -391,9 +394,10 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     still iterating when they are fewer than half of it (so a large batch costs about the
     evaluations it needs, and a small one no indexing). ``warm`` (bool, per element) marks
     starts given by the caller. Such an element goes back once to the model's own start when
-    its Newton steps stop contracting (a step damped by the trust region, or not at most half
-    the previous one): a guess outside the region where Newton converges, e.g. the forces of a
-    slack state for a cable that has become taut.
+    its Newton steps show it is far (a step larger than ``_WARM_STEP``, or damped by the trust
+    region) or stop contracting (a step not at most half the previous one): a guess outside
+    the region where Newton converges, e.g. the forces of a slack state for a cable that has
+    become taut.
 
     Returns H, V, iterations, converged and the compliance (dx/dH, dx/dV, dz/dV) at the last
     evaluation, arrays (n,).
@@ -403,9 +407,9 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     out_it = np.zeros(n, dtype=np.int64)
     out_ok = np.zeros(n, dtype=bool)
     out_c = np.zeros((3, n))
-    # the working set: positions `pos` into the outputs, and its own arrays
-    pos = None
-    xb, zb, l0, ea, ww, h, v = x_b, z_b, L0, EA, w, out_h.copy(), out_v.copy()
+    pos = None  # positions of the working set in the outputs (None: all, in order)
+    xb, zb, l0, ea, ww = x_b, z_b, L0, EA, w
+    h, v = out_h.copy(), out_v.copy()
     wm = np.zeros(n, dtype=bool) if warm is None else np.array(warm, dtype=bool)
     restart = np.count_nonzero(wm) > 0
     last = np.full(n, np.inf)  # size of each element's previous step
@@ -413,6 +417,12 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     it = np.zeros(n, dtype=np.int64)
     ok = np.zeros(n, dtype=bool)
     c11 = c12 = c22 = out_c[0]
+
+    def invariants():
+        wl = ww * l0
+        return wl, 0.5 * wl, 1.0 / ea, (8 * _EPS) * xb
+
+    wl, half_wl, inv_ea, x_tol = invariants()
 
     def store() -> None:
         if pos is None:
@@ -428,38 +438,38 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
         rx = x - xb
         rz = z - zb
         det = c11 * c22 - c12 * c12
-        dh = (c12 * rz - c22 * rx) / det
+        du = (c12 * rz - c22 * rx) / (det * h)  # step in log H
         dv = (c12 * rx - c11 * rz) / det
-        du = dh / h
         scale = ta + tb
-        adu, adv = np.abs(du), np.abs(dv)
+        adu = np.abs(du)
+        step = np.maximum(adu, np.abs(dv) / scale)
         # trust region: at most a factor e on H and a move of V of the order of the tensions
-        damp = np.minimum(1.0, np.minimum(1.0 / adu, (scale + ww * l0) / adv))
+        damp = 1.0 / np.maximum(1.0, np.maximum(adu, np.abs(dv) / (scale + wl)))
         h_new = h * np.exp(damp * du)
         v_new = v + damp * dv
         # stop when the step is tiny (error left ~ step^2) or the residual is at rounding
-        zscale = l0 * (np.abs(v) + 0.5 * ww * l0) * (1.0 / ea + 2.0 / scale)
-        small_step = (adu <= tol) & (adv <= tol * scale)
-        at_rounding = (np.abs(rx) <= 8 * _EPS * xb) & (np.abs(rz) <= 8 * _EPS * zscale)
-        done = small_step | at_rounding
-        good = np.isfinite(h_new) & np.isfinite(v_new) & (h_new > 0)
-        move = live & ~at_rounding & good
+        z_tol = (8 * _EPS) * l0 * (np.abs(v) + half_wl) * (inv_ea + 2.0 / scale)
+        at_rounding = (np.abs(rx) <= x_tol) & (np.abs(rz) <= z_tol)
+        done = (step <= tol) | at_rounding
+        good = np.isfinite(h_new + v_new) & (h_new > 0)
+        move = live & good & ~at_rounding
         lost = None
         if restart:
-            step = np.maximum(adu, adv / scale)
-            lost = live & wm & ~done & (~good | (damp < 1.0) | ~(step <= 0.5 * last))
+            far = ~good | (damp < 1.0) | ~(step <= np.minimum(_WARM_STEP, 0.5 * last))
+            lost = live & wm & ~done & far
             last = step
             move &= ~lost
         h = np.where(move, h_new, h)
         v = np.where(move, v_new, v)
         ok |= live & done
-        live &= ~done & good
+        live &= good & ~done
         if lost is not None and np.count_nonzero(lost):
             back = np.flatnonzero(lost)
             h[back], v[back] = initial_guess(xb[back], zb[back], l0[back], ea[back], ww[back])
             wm[back] = False
             last[back] = np.inf
             live[back] = True
+            restart = np.count_nonzero(wm) > 0
         alive = np.count_nonzero(live)
         if alive == 0:
             break
@@ -469,6 +479,7 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
             pos = keep if pos is None else pos[keep]
             xb, zb, l0, ea, ww = x_b[pos], z_b[pos], L0[pos], EA[pos], w[pos]
             h, v, it, ok, wm, last = h[keep], v[keep], it[keep], ok[keep], wm[keep], last[keep]
+            wl, half_wl, inv_ea, x_tol = invariants()
             live = np.ones(keep.size, dtype=bool)
     store()
     return out_h, out_v, out_it, out_ok, (out_c[0], out_c[1], out_c[2])
