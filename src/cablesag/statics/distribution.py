@@ -303,13 +303,13 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
         # Forward substitution with R^T, pose by pose in plain floats: cheaper than numpy calls
         # on 6 x 6 systems, and LAPACK's trtrs would wake OpenBLAS threads (milliseconds on a
         # busy machine).
-        for j in np.flatnonzero(qr.rank_ok):
-            Rj = qr.R[j].tolist()
-            for c, col in enumerate(rhs[:, :, j].T.tolist()):
+        for pose in np.flatnonzero(qr.rank_ok).tolist():
+            Rj = qr.R[pose].tolist()
+            for c, col in enumerate(rhs[:, :, pose].T.tolist()):
                 y: list[float] = []
                 for i in range(n):
                     y.append((col[i] - sum(Rj[a][i] * y[a] for a in range(i))) / Rj[i][i])
-                X[:n, c, j] = y
+                X[:n, c, pose] = y
     else:
         R = qr.R
         with np.errstate(divide="ignore", invalid="ignore"):
