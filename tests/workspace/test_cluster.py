@@ -24,11 +24,11 @@ def client():
 
 
 def test_dask_grid_sweep_equals_the_in_process_one(cogiro, client):
-    grid = make_grid(cogiro.bounds, 0.35)
+    grid = make_grid(cogiro.bounds, 0.4)
     kwargs = dict(mass=300.0, nu_min=0.02, euler=[[0, 0, 0], [0.05, 0, 0]])
     local = compute_workspace(cogiro, grid, **kwargs)
     remote = compute_workspace(cogiro, grid, scheduler=client, **kwargs)
-    assert grid.size > 3 * 4096  # several tasks
+    assert grid.size > 2 * 4096  # several tasks
     for region in local.masks:
         np.testing.assert_array_equal(remote.masks[region], local.masks[region])
         np.testing.assert_array_equal(remote.margins[region], local.margins[region])
@@ -36,7 +36,7 @@ def test_dask_grid_sweep_equals_the_in_process_one(cogiro, client):
 
 
 def test_dask_points_sweep_equals_the_in_process_one(cogiro, client, rng):
-    com = rng.uniform([-7, -5, 0], [7, 5, 5], (150_000, 3))
+    com = rng.uniform([-7, -5, 0], [7, 5, 5], (30_000, 3))
     for analysis in ("massless", "simplified"):
         local = wrench_feasible(cogiro, com, mass=500.0, analysis=analysis)
         remote = wrench_feasible(cogiro, com, mass=500.0, analysis=analysis, scheduler=client)

@@ -224,10 +224,10 @@ def null_space(A: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray, ND
         idx = np.flatnonzero(redo)
         Ai = np.ascontiguousarray(A[:, :, idx].transpose(2, 0, 1))  # (p, rows, m)
         fi = np.ascontiguousarray(f[:, :, idx].transpose(2, 0, 1))  # (p, rows, v)
-        svd = np.ones(idx.size, dtype=bool)
+        svd: NDArray[np.bool_] = np.ones(idx.size, dtype=bool)
         try:
             Xi = np.linalg.solve(Ai[:, :, :rows], np.concatenate([Ai[:, :, rows:], fi], axis=2))
-            svd = ~np.isfinite(Xi).all(axis=(1, 2))
+            svd = np.asarray(~np.isfinite(Xi).all(axis=(1, 2)))
             if k:
                 svd |= ~(np.abs(Xi[:, :, :k]).max(axis=(1, 2)) <= _PIVOT_LIMIT)
             X[:, :, idx] = Xi.transpose(1, 2, 0)
