@@ -65,6 +65,8 @@ _START_SHIFTS = (1e-7, 1e-4, 1e-2)  # downward nudges of a failing start, x the 
 _BOUNDS_MARGIN = 0.5  # the frame: bounds enlarged by this fraction of their extent per side
 
 _Bool = NDArray[np.bool_]
+_Index = NDArray[np.intp] | slice  # rows of the batch: indices, or every row in order
+_ALL = slice(None)
 
 # Relative Newton step at which each cable's forward problem stops: its error is then ~ step^2
 # (1e-16), its stiffness ~ step (1e-8, the size of a platform stiffness entry's round-off).
@@ -161,16 +163,15 @@ class ForwardStaticsResult:
 # Kinematics helpers
 
 
+# v @ _SKEW_MAP, reshaped (3, 3), is [v]x: one matrix product instead of six assignments.
+_SKEW_MAP = np.zeros((3, 9))
+_SKEW_MAP[2, 1] = _SKEW_MAP[0, 5] = _SKEW_MAP[1, 6] = -1.0
+_SKEW_MAP[1, 2] = _SKEW_MAP[2, 3] = _SKEW_MAP[0, 7] = 1.0
+
+
 def _skew(v: FloatArray) -> FloatArray:
     """Cross-product matrices [v]x, shape (..., 3, 3)."""
-    out = np.zeros((*v.shape, 3))
-    out[..., 0, 1] = -v[..., 2]
-    out[..., 0, 2] = v[..., 1]
-    out[..., 1, 0] = v[..., 2]
-    out[..., 1, 2] = -v[..., 0]
-    out[..., 2, 0] = -v[..., 1]
-    out[..., 2, 1] = v[..., 0]
-    return out
+    return (v @ _SKEW_MAP).reshape(*v.shape, 3)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -227,6 +228,11 @@ class _Equations:
         self.anchors = np.asarray(robot.anchors, dtype=float)
         self.attachments = np.asarray(robot.attachments, dtype=float)
         self._per_cable: dict[int, tuple[FloatArray, FloatArray]] = {}
+        # constants of the energy
+        self.heavy = bool(np.all(self.w > 0))
+        with np.errstate(divide="ignore"):
+            self.half_w, self.third_w = 0.5 / self.w, 1.0 / (3.0 * self.w)
+        self.half_EA = 0.5 / self.EA
         weight = mass * self.gravity
         if applied is not None:
             weight = np.maximum(weight, np.linalg.norm(applied[:, :3], axis=-1))
@@ -246,8 +252,8 @@ class _Equations:
     def evaluate(
         self,
         q: FloatArray,
-        index: NDArray[np.intp],
-        warm: _Warm | None = None,
+        index: _Index,
+        warm: _State | _Warm | None = None,
     ) -> _State:
         """Wrench residual and its Jacobian at poses ``q`` (K, 6) of batch members ``index``.
 
@@ -260,7 +266,7 @@ class _Equations:
         Rb, _, _, x_b, z_b, L, h = geometry._chords(self.anchors, self.attachments, position, R)
         L0 = self.L0[index]
         with np.errstate(all="ignore"):
-            H, V, dH_dx, dH_dz, dV_dx, dV_dz, cables_ok = self._cables(x_b, z_b, L0, warm)
+            H, V, dH_dx, dH_dz, dV_dx, dV_dz, cables_ok = self._cables(x_b, z_b, L, L0, warm)
             tension_B = np.hypot(H, V)
             tension_A = np.hypot(H, V - self.w * L0)
             # H/x_b is the lateral stiffness; for a vertical cable its limit is dH/dx_b.
@@ -269,16 +275,7 @@ class _Equations:
         # Cable forces on the platform f_i = -(H_i h_i + V_i e_z) (K, m, 3); h_i is horizontal.
         f = -H[..., None] * h
         f[..., 2] = -V
-        skew_Rb = _skew(Rb)  # (K, m, 3, 3)
         Rc = R @ self.c
-        r = np.empty((K, 6))
-        r[:, :3] = f.sum(axis=1)
-        r[:, 3:] = (skew_Rb @ f[..., None])[..., 0].sum(axis=1)
-        weight = -self.gravity * self.mass[index]
-        r += geometry._external_wrench(
-            Rc, weight, None if self.applied is None else self.applied[index]
-        )
-
         # Cable stiffness in the world: K_i = -df_i/dB_i (K, m, 3, 3), from (x_b, z_b) and the
         # turning of the cable plane (lateral term) about the vertical through A_i.
         hxy = h[..., :2]
@@ -292,20 +289,7 @@ class _Equations:
         Kc[..., 2, :2] = dV_dx[..., None] * hxy
         Kc[..., 2, 2] = dV_dz
         E = geometry._euler_rate_matrix(euler)  # (K, 3, 3)
-        # dB_i/dq = [I, -[Rb_i]x E]  (K, m, 3, 6); df_i/dq = -K_i dB_i/dq.
-        dRb = -skew_Rb @ E[:, None]  # (K, m, 3, 3)
-        K_dRb = Kc @ dRb
-        J = np.empty((K, 6, 6))
-        J[:, :3, :3] = -Kc.sum(axis=1)
-        J[:, :3, 3:] = -K_dRb.sum(axis=1)
-        J[:, 3:, :3] = -(skew_Rb @ Kc).sum(axis=1)
-        J[:, 3:, 3:] = -(skew_Rb @ K_dRb + _skew(f) @ dRb).sum(axis=1)
-        # Gravity's moment (R c) x F_g about the origin turns with the platform:
-        # d/dq = [F_g]x [R c]x E, and [a]x [b]x = b a^T - (a . b) I with F_g = (0, 0, weight).
-        G = np.zeros((K, 3, 3))
-        G[:, :2, 2] = weight[:, None] * Rc[:, :2]
-        G[:, 0, 0] = G[:, 1, 1] = -weight * Rc[:, 2]
-        J[:, 3:, 3:] += G @ E
+        r, J = self._assemble(f, Kc, Rb, Rc, E, index)
         return _State(
             r=r,
             J=J,
@@ -321,27 +305,102 @@ class _Equations:
             k=np.stack([dH_dx, dH_dz, dV_dx, dV_dz], axis=-1),
         )
 
+    def _assemble(
+        self,
+        f: FloatArray,
+        Kc: FloatArray,
+        Rb: FloatArray,
+        Rc: FloatArray,
+        E: FloatArray,
+        index: _Index,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Wrench on the platform r (K, 6) and dr/dq (K, 6, 6) from the cable forces on it
+        ``f`` (K, m, 3), their stiffnesses K_i = -df_i/dB_i ``Kc`` (K, m, 3, 3), the lever arms
+        R b_i ``Rb`` (K, m, 3), R c ``Rc`` (K, 3) and the Euler-rate matrices ``E`` (K, 3, 3)."""
+        K = len(f)
+        skew_Rb = _skew(Rb)  # (K, m, 3, 3)
+        weight = -self.gravity * self.mass[index]
+        r = np.empty((K, 6))
+        r[:, :3] = f.sum(axis=1)
+        r[:, 3:] = (skew_Rb @ f[..., None])[..., 0].sum(axis=1)
+        r += geometry._external_wrench(
+            Rc, weight, None if self.applied is None else self.applied[index]
+        )
+        # dB_i/dq = [I, -[Rb_i]x E]  (K, m, 3, 6); df_i/dq = -K_i dB_i/dq.
+        dRb = -skew_Rb @ E[:, None]  # (K, m, 3, 3)
+        K_dRb = Kc @ dRb
+        J = np.empty((K, 6, 6))
+        J[:, :3, :3] = -Kc.sum(axis=1)
+        J[:, :3, 3:] = -K_dRb.sum(axis=1)
+        J[:, 3:, :3] = -(skew_Rb @ Kc).sum(axis=1)
+        J[:, 3:, 3:] = -(skew_Rb @ K_dRb + _skew(f) @ dRb).sum(axis=1)
+        # Gravity's moment (R c) x F_g about the origin turns with the platform:
+        # d/dq = [F_g]x [R c]x E, and [a]x [b]x = b a^T - (a . b) I with F_g = (0, 0, weight).
+        G = np.zeros((K, 3, 3))
+        G[:, :2, 2] = weight[:, None] * Rc[:, :2]
+        G[:, 0, 0] = G[:, 1, 1] = -weight * Rc[:, 2]
+        J[:, 3:, 3:] += G @ E
+        return r, J
+
+    def stretched(self, q: FloatArray, step_limit: float) -> FloatArray:
+        """Poses ``q`` (N, 6) moved by one Newton step of straight elastic cables under the load.
+
+        At the straight-chord pose the cables carry no load; the step adds their stretch, the
+        bulk of the way to the catenaries' equilibrium on taut robots (the sag moves the pose
+        far less). Cables are springs of tension EA (L - L0)/L0 both ways here (at the
+        straight-chord pose about half are slightly shorter than their chord), so the stiffness
+        is never singular. Poses whose step is not finite, or larger than a tenth of
+        ``step_limit`` or 0.1 rad, are kept.
+        """
+        R = geometry._rotation_from_euler(q[:, 3:])
+        Rb = self.attachments @ np.swapaxes(R, -1, -2)
+        d = self.anchors - (q[:, None, :3] + Rb)  # B_i -> A_i
+        L = np.sqrt(np.einsum("kmi,kmi->km", d, d))
+        u = d / L[..., None]
+        ea_l0 = self.EA / self.L0
+        T = ea_l0 * (L - self.L0)
+        # K_i = EA/L0 u u^T + T/L (I - u u^T) for the force T u on the platform
+        t_l = T / L
+        Kc = (ea_l0 - t_l)[..., None, None] * (u[..., :, None] * u[..., None, :])
+        Kc[..., 0, 0] += t_l
+        Kc[..., 1, 1] += t_l
+        Kc[..., 2, 2] += t_l
+        E = geometry._euler_rate_matrix(q[:, 3:])
+        r, J = self._assemble(T[..., None] * u, Kc, Rb, R @ self.c, E, _ALL)
+        step = _solve(J, -r)
+        keep = np.isfinite(step).all(axis=-1)
+        keep &= np.max(np.abs(step[:, :3]), axis=-1) <= 0.1 * step_limit
+        keep &= np.max(np.abs(step[:, 3:]), axis=-1) <= 0.1
+        return np.where(keep[:, None], q + np.where(keep[:, None], step, 0.0), q)
+
     def _cables(
         self,
         x_b: FloatArray,
         z_b: FloatArray,
+        L: FloatArray,
         L0: FloatArray,
-        warm: _Warm | None,
+        warm: _State | _Warm | None,
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, _Bool]:
-        """Forward elastic catenaries at the current B_i (K, m), warm-started from an iterate.
+        """Forward elastic catenaries at the current B_i (K, m), warm-started.
 
-        The warm start is the previous iterate's forces moved along its cable stiffness:
-        H0 = H + dH/dx_b dx_b + dH/dz_b dz_b (and V0 alike), off by O(step^2). The model's
-        kernel falls back on its own start for any cable where that start does not converge.
+        From a previous iterate, the start is its forces moved along its cable stiffness:
+        H0 = H + dH/dx_b dx_b + dH/dz_b dz_b (and V0 alike), off by O(step^2). Without one, a
+        stretched cable (chord L > L0) starts from the straight elastic cable's forces, within
+        the sag's share of the catenary's (small on a taut cable); the others, and any cable
+        whose start does not converge, take the model's own start.
         Returns H, V, the four stiffnesses (finite) and, per pose, whether every cable converged.
         """
         shape = x_b.shape
         EA, w = self._cable_constants(shape[0])
-        H0 = V0 = None
         if warm is not None:
             dx, dz = x_b - warm.x_b, z_b - warm.z_b
-            H0 = (warm.H + warm.k[..., 0] * dx + warm.k[..., 1] * dz).reshape(-1)
-            V0 = (warm.V + warm.k[..., 2] * dx + warm.k[..., 3] * dz).reshape(-1)
+            H0 = warm.H + warm.k[..., 0] * dx + warm.k[..., 1] * dz
+            V0 = warm.V + warm.k[..., 2] * dx + warm.k[..., 3] * dz
+        else:
+            t_l = self.EA * (L - L0) / (L0 * L)  # tension / chord, < 0 where not stretched
+            H0 = t_l * x_b
+            V0 = t_l * z_b + 0.5 * self.w * L0
+        H0, V0 = H0.reshape(-1), V0.reshape(-1)
         H, V, *k, _, status = _forward_kernel(
             x_b.reshape(-1),
             z_b.reshape(-1),
@@ -360,15 +419,13 @@ class _Equations:
         dH_dx, dH_dz, dV_dx, dV_dz = (np.where(np.isfinite(a), a, 0.0).reshape(shape) for a in k)
         return H, V, dH_dx, dH_dz, dV_dx, dV_dz, ok
 
-    def merit(self, state: _State, index: NDArray[np.intp]) -> FloatArray:
+    def merit(self, state: _State, index: _Index) -> FloatArray:
         """Half the squared scaled residual norm; infinite where a cable failed."""
         s = state.r * self.scale[index]
         phi = 0.5 * np.einsum("ki,ki->k", s, s)
         return np.where(state.cables_ok & np.isfinite(phi), phi, np.inf)
 
-    def energy(
-        self, q: FloatArray, state: _State, index: NDArray[np.intp]
-    ) -> tuple[FloatArray, FloatArray]:
+    def energy(self, q: FloatArray, state: _State, index: _Index) -> tuple[FloatArray, FloatArray]:
         """Potential energy [J] of the cables and the load, and its round-off size [J].
 
         Per cable (A as the origin of heights): strain energy int T^2 / (2 EA) ds plus the
@@ -380,28 +437,35 @@ class _Equations:
         H, V = state.H, state.V
         w, EA = self.w, self.EA
         VA = V - w * L0
-        with np.errstate(divide="ignore", invalid="ignore"):
+        H2 = H * H
+        if self.heavy and np.count_nonzero(H) == H.size:
+            # every cable heavy and not vertical: the general formulas below without masks
+            asinh_gap = np.arcsinh(V / H) - np.arcsinh(VA / H)
+            integral_T = (V * state.tension_B - VA * state.tension_A + H2 * asinh_gap) * self.half_w
+            strain = (H2 * L0 + (V * V * V - VA * VA * VA) * self.third_w) * self.half_EA
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
 
-            def primitive(v: FloatArray) -> FloatArray:
-                # 2 * int sqrt(H^2 + v^2) dv; H^2 asinh(v / H) -> 0 for a vertical cable
-                return v * np.hypot(H, v) + np.where(
-                    H > 0, H**2 * np.arcsinh(v / np.where(H > 0, H, 1.0)), 0.0
+                def primitive(v: FloatArray) -> FloatArray:
+                    # 2 * int sqrt(H^2 + v^2) dv; H^2 asinh(v / H) -> 0 for a vertical cable
+                    return v * np.hypot(H, v) + np.where(
+                        H > 0, H2 * np.arcsinh(v / np.where(H > 0, H, 1.0)), 0.0
+                    )
+
+                heavy = w > 0
+                ws = np.where(heavy, w, 1.0)
+                integral_T = np.where(
+                    heavy, (primitive(V) - primitive(VA)) / (2.0 * ws), np.hypot(H, V) * L0
                 )
-
-            heavy = w > 0
-            ws = np.where(heavy, w, 1.0)
-            integral_T = np.where(
-                heavy, (primitive(V) - primitive(VA)) / (2.0 * ws), np.hypot(H, V) * L0
-            )
-            strain = (H**2 * L0 + np.where(heavy, (V**3 - VA**3) / (3.0 * ws), V**2 * L0)) / (
-                2.0 * EA
-            )
+                strain = (H2 * L0 + np.where(heavy, (V**3 - VA**3) / (3.0 * ws), V**2 * L0)) / (
+                    2.0 * EA
+                )
         weight = (
             w * (VA * L0**2 / (2.0 * EA) + w * L0**3 / (6.0 * EA))
             + integral_T
-            - np.hypot(H, VA) * L0
+            - state.tension_A * L0
         )
-        load = self.mass[index] * float(self.robot.gravity) * state.com[:, 2]
+        load = self.mass[index] * self.gravity * state.com[:, 2]
         if self.applied is not None:
             load = load - np.einsum("ki,ki->k", self.applied[index, :3], q[:, :3])
         total = (strain + weight).sum(axis=-1) + load
@@ -409,10 +473,11 @@ class _Equations:
         ok = state.cables_ok & np.isfinite(total)
         return np.where(ok, total, np.inf), 1e-11 * np.where(ok, size, 0.0)
 
-    def scaled_residual(self, state: _State, index: NDArray[np.intp]) -> FloatArray:
-        """max(|F| / weight, |M| / (weight x size)) [-]."""
-        s = state.r * self.scale[index]
-        return np.maximum(np.linalg.norm(s[:, :3], axis=-1), np.linalg.norm(s[:, 3:], axis=-1))
+    def scaled_residual(self, r: FloatArray, index: _Index) -> FloatArray:
+        """max(|F| / weight, |M| / (weight x size)) [-] of residuals ``r`` (K, 6)."""
+        s = r * self.scale[index]
+        s *= s
+        return np.sqrt(np.maximum(s[:, :3].sum(axis=-1), s[:, 3:].sum(axis=-1)))
 
 
 def _solve(A: FloatArray, b: FloatArray) -> FloatArray:
@@ -488,40 +553,55 @@ def _straight_cable_pose(
     """Pose whose straight chords best match the lengths, by Levenberg-Marquardt from ``q0``.
 
     Minimises sum_i (|A_i - B_i| - L0_i)^2 over the pose (no cable solves: cheap). Poses where
-    the fit does not improve on ``q0`` keep ``q0``.
+    the fit does not improve on ``q0`` keep ``q0``. A pose stops when the cost no longer
+    changes, or when its steps, converging, predict an error (step^2 / previous step, steps
+    relative to the frame size and in rad) below 5e-3: a predictor, whose pose differs from the
+    catenaries' by the sag and the stretch, and which `_Equations.stretched` polishes (one
+    Newton step, converging from centimetres).
     """
     anchors = np.asarray(robot.anchors, dtype=float)
+    attachments = np.asarray(robot.attachments, dtype=float)
+    box = _frame_box(robot)
+    frame = max(float(np.max(box[1] - box[0])), 1.0)
+    eye = np.eye(6)
 
     def chords(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        R = geometry.rotation_from_euler(q[:, 3:])
-        Rb = np.einsum("kij,mj->kmi", R, np.asarray(robot.attachments, dtype=float))
+        Rb = attachments @ np.swapaxes(geometry._rotation_from_euler(q[:, 3:]), -1, -2)
         d = anchors - (q[:, None, :3] + Rb)
-        L = np.linalg.norm(d, axis=-1)
+        L = np.sqrt(np.einsum("kmi,kmi->km", d, d))
         return L - L0, d / np.maximum(L, 1e-300)[..., None], Rb
 
     q = q0.copy()
     res, u, Rb = chords(q)
     cost = np.einsum("km,km->k", res, res)
     lam = np.full(len(q), 1e-3)
+    last = np.full(len(q), np.nan)  # size of the last accepted step [-] (none yet)
     for _ in range(iterations):
-        E = geometry.euler_rate_matrix(q[:, 3:])
+        E = geometry._euler_rate_matrix(q[:, 3:])
         # d|A - B|/dq = -u^T dB/dq with dB/dq = [I, -[Rb]x E].
-        Jp = -u
         Je = np.einsum("kmi,kmij->kmj", u, _skew(Rb) @ E[:, None])
-        Jc = np.concatenate([Jp, Je], axis=-1)  # (K, m, 6)
+        Jc = np.concatenate([-u, Je], axis=-1)  # (K, m, 6)
         A = np.einsum("kmi,kmj->kij", Jc, Jc)
         g = np.einsum("kmi,km->ki", Jc, res)
         diag = np.einsum("kii->ki", A) + 1e-12
-        step = _solve(A + lam[:, None, None] * np.einsum("ki,ij->kij", diag, np.eye(6)), -g)
+        step = _solve(A + (lam[:, None] * diag)[:, :, None] * eye, -g)
         trial = q + step
         res_t, u_t, Rb_t = chords(trial)
         cost_t = np.einsum("km,km->k", res_t, res_t)
         better = cost_t < cost
-        q = np.where(better[:, None], trial, q)
-        res = np.where(better[:, None], res_t, res)
-        u = np.where(better[:, None, None], u_t, u)
-        Rb = np.where(better[:, None, None], Rb_t, Rb)
+        if np.count_nonzero(better) == len(q):
+            q, res, u, Rb = trial, res_t, u_t, Rb_t
+        else:
+            q = np.where(better[:, None], trial, q)
+            res = np.where(better[:, None], res_t, res)
+            u = np.where(better[:, None, None], u_t, u)
+            Rb = np.where(better[:, None, None], Rb_t, Rb)
         small = np.abs(cost - cost_t) <= 1e-14 * (1.0 + cost)
+        size = np.maximum(
+            np.max(np.abs(step[:, :3]), axis=-1) / frame, np.max(np.abs(step[:, 3:]), axis=-1)
+        )
+        small |= better & (size * size <= 5e-3 * last)
+        last = np.where(better, size, last)
         cost = np.where(better, cost_t, cost)
         lam = np.where(better, lam * 0.3, lam * 10.0)
         if np.all(small | ~better & (lam > 1e8)):
@@ -569,45 +649,62 @@ def _newton(
     reason = np.full(n, _RUNNING, dtype=np.int64)
     iterations = np.zeros(n, dtype=np.int64)
     reason[~state.cables_ok] = _CABLE_LIMIT
-    reason[(reason == _RUNNING) & (eqs.scaled_residual(state, everyone) <= tol)] = _CONVERGED
+    reason[(reason == _RUNNING) & (eqs.scaled_residual(state.r, everyone) <= tol)] = _CONVERGED
     margin = _BOUNDS_MARGIN * (box[1] - box[0])
+    low, high = box[0] - margin, box[1] + margin
 
     for _ in range(max_iter):
-        act = np.flatnonzero(reason == _RUNNING)
-        if act.size == 0:
+        running = reason == _RUNNING
+        k = np.count_nonzero(running)
+        if k == 0:
             break
-        r, J, E = state.r[act], state.J[act], state.E[act]
+        full = k == n  # every pose still running: no gathering (the case of one pose)
+        act = everyone if full else np.flatnonzero(running)
+        r, J, E = state.r, state.J, state.E
+        if not full:
+            r, J, E = r[act], J[act], E[act]
         # Energy gradient in the pose coordinates: -T^T r with T = diag(I, E).
         grad = -np.concatenate([r[:, :3], np.einsum("kji,kj->ki", E, r[:, 3:])], axis=-1)
         direction = _limit(_solve(J, -r), step_limit)
         slope = np.einsum("ki,ki->k", grad, direction)
         modified = ~(slope < 0)
-        if modified.any():
+        if np.count_nonzero(modified):
             direction[modified] = _modified_direction(
                 J[modified], E[modified], grad[modified], step_limit
             )
             slope = np.einsum("ki,ki->k", grad, direction)
-        accepted = np.zeros(act.size, dtype=bool)
-        pending = np.arange(act.size)  # positions into act still searching
+        accepted = np.zeros(k, dtype=bool)
+        pending = np.arange(k)  # positions into act still searching
         for attempt in range(2):
-            alpha = np.ones(act.size)
+            alpha = np.ones(k)
             for _ls in range(_BACKTRACKS):
                 if pending.size == 0:
                     break
-                idx = act[pending]
-                a = alpha[pending]
-                trial = q[idx] + a[:, None] * direction[pending]
-                st = eqs.evaluate(trial, idx, state.warm(idx))
+                whole = full and pending.size == n  # the trial covers the batch, in order
+                idx: NDArray[np.intp] | slice
+                if whole:
+                    idx, a, d, sl = _ALL, alpha, direction, slope
+                    trial = q + a[:, None] * d
+                    warm: _State | _Warm = state
+                else:
+                    idx, a, d, sl = act[pending], alpha[pending], direction[pending], slope[pending]
+                    trial = q[idx] + a[:, None] * d
+                    warm = state.warm(idx)
+                st = eqs.evaluate(trial, idx, warm)
                 phi_t = eqs.merit(st, idx)
                 energy_t, _ = eqs.energy(trial, st, idx)
                 e0 = energy[idx]
-                descent = energy_t <= e0 + _ARMIJO * a * slope[pending]
+                descent = energy_t <= e0 + _ARMIJO * a * sl
                 closer = (phi_t <= (1.0 - 2.0 * _ARMIJO * a) * phi[idx]) & (
                     energy_t <= e0 + slack[idx]
                 )
                 good = np.isfinite(phi_t) & np.isfinite(energy_t) & (descent | closer)
-                if good.any():
-                    rows = idx[good]
+                n_good = np.count_nonzero(good)
+                if whole and n_good == n:
+                    q, state, phi, energy = trial, st, phi_t, energy_t
+                    accepted[:] = True
+                elif n_good:
+                    rows = everyone[good] if whole else idx[good]  # type: ignore[index]
                     _accept(q, state, rows, trial[good], st, good)
                     phi[rows] = phi_t[good]
                     energy[rows] = energy_t[good]
@@ -627,10 +724,10 @@ def _newton(
         reason[act[~accepted]] = _STALLED
         newly = act[accepted]
         if newly.size:
-            res = eqs.scaled_residual(_take(state, newly), newly)
+            res = eqs.scaled_residual(state.r[newly], newly)
             reason[newly[res <= tol]] = _CONVERGED
             origin = q[newly, :3]
-            out = np.any((origin < box[0] - margin) | (origin > box[1] + margin), axis=-1)
+            out = np.any((origin < low) | (origin > high), axis=-1)
             reason[newly[out & (res > tol)]] = _LEFT_BOUNDS
     reason[reason == _RUNNING] = _MAX_ITER
     return q, state, iterations, reason
@@ -767,6 +864,8 @@ def forward_statics(
     eqs = _Equations(robot, mass_flat, applied_flat, L0_flat)
     box = _frame_box(robot)
     step_limit = 0.25 * float(np.max(box[1] - box[0]) if np.max(box[1] - box[0]) > 0 else 1.0)
+    if predictor == "straight-chords":
+        q0 = eqs.stretched(q0, step_limit)
     if warm_start and n > 2 and guess_com is None:
         q, state, iterations, reason = _continuation(
             eqs, robot, L0_flat, q0, tol, max_iter, box, step_limit
@@ -844,7 +943,7 @@ def _result(
 ) -> ForwardStaticsResult:
     n, m = eqs.L0.shape
     everyone = np.arange(n)
-    residual = eqs.scaled_residual(state, everyone)
+    residual = eqs.scaled_residual(state.r, everyone)
     K = _stiffness_from_state(state, "rotation")
     sym = 0.5 * (K + np.swapaxes(K, -1, -2))
     # Positive definite relative to the size of the entries (translations and rotations mixed).
