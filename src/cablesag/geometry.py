@@ -65,17 +65,19 @@ def rotation_from_euler(euler: ArrayLike, *, degrees: bool = False) -> FloatArra
 
 def _rotation_from_euler(e: FloatArray) -> FloatArray:
     """`rotation_from_euler` of a float array (..., 3) [rad], without checks."""
-    ca, cb, cc = np.cos(e[..., 0]), np.cos(e[..., 1]), np.cos(e[..., 2])
-    sa, sb, sc = np.sin(e[..., 0]), np.sin(e[..., 1]), np.sin(e[..., 2])
+    c, s = np.cos(e), np.sin(e)
+    ca, cb, cc = c[..., 0], c[..., 1], c[..., 2]
+    sa, sb, sc = s[..., 0], s[..., 1], s[..., 2]
+    sa_sb, ca_sb = sa * sb, ca * sb
     R = np.empty((*e.shape[:-1], 3, 3))
     R[..., 0, 0] = cb * cc
     R[..., 0, 1] = -cb * sc
     R[..., 0, 2] = sb
-    R[..., 1, 0] = ca * sc + sa * sb * cc
-    R[..., 1, 1] = ca * cc - sa * sb * sc
+    R[..., 1, 0] = ca * sc + sa_sb * cc
+    R[..., 1, 1] = ca * cc - sa_sb * sc
     R[..., 1, 2] = -sa * cb
-    R[..., 2, 0] = sa * sc - ca * sb * cc
-    R[..., 2, 1] = sa * cc + ca * sb * sc
+    R[..., 2, 0] = sa * sc - ca_sb * cc
+    R[..., 2, 1] = sa * cc + ca_sb * sc
     R[..., 2, 2] = ca * cb
     return R
 
@@ -110,7 +112,11 @@ def euler_from_rotation(R: ArrayLike) -> FloatArray:
         (a, b, c) [rad], a and c in (-pi, pi], b in [-pi/2, pi/2]. At gimbal lock
         (b = +-pi/2) only a +- c is defined: c = 0 is returned.
     """
-    Rm = _check_rotation(R, "R")
+    return _euler_from_rotation(_check_rotation(R, "R"))
+
+
+def _euler_from_rotation(Rm: FloatArray) -> FloatArray:
+    """`euler_from_rotation` of rotation matrices (..., 3, 3), without checks."""
     cos_b = np.hypot(Rm[..., 0, 0], Rm[..., 0, 1])
     lock = cos_b < 1e-9
     a = np.where(
@@ -346,7 +352,9 @@ def _chords(
     shape), B, B - A (a fresh buffer), x_b, z_b, L and h (with the world x axis for a vertical
     cable), of the broadcast shape (..., m, ...). Nothing is divided by L (it may be 0).
     """
-    batch = np.broadcast_shapes(p.shape[:-1], R.shape[:-2])
+    batch = p.shape[:-1]
+    if R.shape[:-2] != batch:
+        batch = np.broadcast_shapes(batch, R.shape[:-2])
     m = attachments.shape[0]
     # R b_i over the orientations' own batch only (one product for a fixed orientation), then
     # broadcast: workspace grids of 1e6 poses spend their time allocating large arrays.
@@ -439,7 +447,9 @@ def external_wrench(
 
 def _external_wrench(rc: FloatArray, weight: FloatArray, applied: FloatArray | None) -> FloatArray:
     """`external_wrench` from R c (..., 3) [m] and the weight -M g (...) [N], without checks."""
-    batch = np.broadcast_shapes(rc.shape[:-1], np.shape(weight))
+    batch = rc.shape[:-1]
+    if np.shape(weight) != batch:
+        batch = np.broadcast_shapes(batch, np.shape(weight))
     out = np.zeros((*batch, 6))
     out[..., 2] = weight
     # (R c) x (0, 0, F_z) = (rc_y F_z, -rc_x F_z, 0)

@@ -419,10 +419,9 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     c11 = c12 = c22 = out_c[0]
 
     def invariants():
-        wl = ww * l0
-        return wl, 0.5 * wl, 1.0 / ea, (8 * _EPS) * xb
+        return 0.5 * ww * l0, 1.0 / ea, (8 * _EPS) * xb, (8 * _EPS) * l0
 
-    wl, half_wl, inv_ea, x_tol = invariants()
+    half_wl, inv_ea, x_tol, l0_tol = invariants()
 
     def store() -> None:
         if pos is None:
@@ -441,14 +440,13 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
         du = (c12 * rz - c22 * rx) / (det * h)  # step in log H
         dv = (c12 * rx - c11 * rz) / det
         scale = ta + tb
-        adu = np.abs(du)
-        step = np.maximum(adu, np.abs(dv) / scale)
-        # trust region: at most a factor e on H and a move of V of the order of the tensions
-        damp = 1.0 / np.maximum(1.0, np.maximum(adu, np.abs(dv) / (scale + wl)))
+        step = np.maximum(np.abs(du), np.abs(dv) / scale)
+        # trust region: at most a factor e on H and a move of V by the sum of the end tensions
+        damp = 1.0 / np.maximum(step, 1.0)
         h_new = h * np.exp(damp * du)
         v_new = v + damp * dv
         # stop when the step is tiny (error left ~ step^2) or the residual is at rounding
-        z_tol = (8 * _EPS) * l0 * (np.abs(v) + half_wl) * (inv_ea + 2.0 / scale)
+        z_tol = l0_tol * (np.abs(v) + half_wl) * (inv_ea + 2.0 / scale)
         at_rounding = (np.abs(rx) <= x_tol) & (np.abs(rz) <= z_tol)
         done = (step <= tol) | at_rounding
         good = np.isfinite(h_new + v_new) & (h_new > 0)
@@ -479,7 +477,7 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
             pos = keep if pos is None else pos[keep]
             xb, zb, l0, ea, ww = x_b[pos], z_b[pos], L0[pos], EA[pos], w[pos]
             h, v, it, ok, wm, last = h[keep], v[keep], it[keep], ok[keep], wm[keep], last[keep]
-            wl, half_wl, inv_ea, x_tol = invariants()
+            half_wl, inv_ea, x_tol, l0_tol = invariants()
             live = np.ones(keep.size, dtype=bool)
     store()
     return out_h, out_v, out_it, out_ok, (out_c[0], out_c[1], out_c[2])

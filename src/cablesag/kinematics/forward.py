@@ -233,6 +233,8 @@ class _Equations:
         with np.errstate(divide="ignore"):
             self.half_w, self.third_w = 0.5 / self.w, 1.0 / (3.0 * self.w)
         self.half_EA = 0.5 / self.EA
+        self.c_VA = self.w * L0**2 / (2.0 * self.EA)  # (N, m)
+        self.c_0 = self.w * (self.w * L0**3 / (6.0 * self.EA))
         weight = mass * self.gravity
         if applied is not None:
             weight = np.maximum(weight, np.linalg.norm(applied[:, :3], axis=-1))
@@ -412,12 +414,14 @@ class _Equations:
             tol=_CABLE_TOL,
             max_iter=_CABLE_MAX_ITER,
         )
-        finite = np.isfinite(H) & np.isfinite(V)
-        ok = np.all(((status == 0) & finite).reshape(shape), axis=-1)
-        H = np.where(finite, H, 0.0).reshape(shape)
-        V = np.where(finite, V, 0.0).reshape(shape)
-        dH_dx, dH_dz, dV_dx, dV_dz = (np.where(np.isfinite(a), a, 0.0).reshape(shape) for a in k)
-        return H, V, dH_dx, dH_dz, dV_dx, dV_dz, ok
+        finite = np.isfinite(H + V)
+        ok = np.logical_and.reduce(((status == 0) & finite).reshape(shape), axis=-1)
+        if np.count_nonzero(finite) < finite.size:
+            H, V = np.where(finite, H, 0.0), np.where(finite, V, 0.0)
+        if not np.isfinite(k[0] + k[1] + k[2] + k[3]).all():  # a singular compliance
+            k = [np.where(np.isfinite(a), a, 0.0) for a in k]
+        dH_dx, dH_dz, dV_dx, dV_dz = (a.reshape(shape) for a in k)
+        return H.reshape(shape), V.reshape(shape), dH_dx, dH_dz, dV_dx, dV_dz, ok
 
     def merit(self, state: _State, index: _Index) -> FloatArray:
         """Half the squared scaled residual norm; infinite where a cable failed."""
@@ -460,11 +464,7 @@ class _Equations:
                 strain = (H2 * L0 + np.where(heavy, (V**3 - VA**3) / (3.0 * ws), V**2 * L0)) / (
                     2.0 * EA
                 )
-        weight = (
-            w * (VA * L0**2 / (2.0 * EA) + w * L0**3 / (6.0 * EA))
-            + integral_T
-            - state.tension_A * L0
-        )
+        weight = self.c_VA[index] * VA + self.c_0[index] + integral_T - state.tension_A * L0
         load = self.mass[index] * self.gravity * state.com[:, 2]
         if self.applied is not None:
             load = load - np.einsum("ki,ki->k", self.applied[index, :3], q[:, :3])
@@ -753,14 +753,14 @@ def _modified_direction(
 
 def _limit(step: FloatArray, step_limit: float) -> FloatArray:
     """Shrink steps whose translation or rotation is too large, keeping their direction."""
-    dp = np.linalg.norm(step[:, :3], axis=-1)
+    dp = np.sqrt(np.einsum("ki,ki->k", step[:, :3], step[:, :3]))
     de = np.max(np.abs(step[:, 3:]), axis=-1)
-    factor = np.minimum(
-        1.0,
-        np.minimum(step_limit / np.maximum(dp, 1e-300), _MAX_ANGLE_STEP / np.maximum(de, 1e-300)),
-    )
-    factor = np.where(np.isfinite(step).all(axis=-1), factor, 0.0)
-    return np.nan_to_num(step) * factor[:, None]
+    # the larger of the two overshoots (a NaN in a step makes it NaN: the step is dropped)
+    over = np.maximum(dp * (1.0 / step_limit), de * (1.0 / _MAX_ANGLE_STEP))
+    if np.count_nonzero(over <= 1.0) == len(step):
+        return step
+    factor = np.where(over > 1.0, 1.0 / over, np.where(over <= 1.0, 1.0, 0.0))
+    return np.where(factor[:, None] > 0, step, 0.0) * factor[:, None]
 
 
 def _take(state: _State, rows: NDArray[np.intp]) -> _State:
@@ -950,7 +950,7 @@ def _result(
     d = np.sqrt(np.abs(np.einsum("kii->ki", sym)))
     d = np.maximum(d, 1e-12 * np.max(d, axis=-1, keepdims=True))
     d = np.where(d > 0, d, 1.0)
-    finite = np.all(np.isfinite(sym), axis=(-1, -2))
+    finite = np.logical_and.reduce(np.isfinite(sym).reshape(len(sym), 36), axis=-1)
     with np.errstate(all="ignore"):
         scaled = np.where(finite[:, None, None], sym / (d[:, :, None] * d[:, None, :]), 0.0)
     stable = finite & (np.linalg.eigvalsh(scaled)[:, 0] > -1e-9)
@@ -964,7 +964,7 @@ def _result(
         return a.reshape((*batch, *tail))
 
     # Report the Euler angles in their principal range (b in [-pi/2, pi/2], a, c in (-pi, pi]).
-    euler = geometry.euler_from_rotation(geometry.rotation_from_euler(q[:, 3:]))
+    euler = geometry._euler_from_rotation(geometry._rotation_from_euler(q[:, 3:]))
     return ForwardStaticsResult(
         position=shape(q[:, :3], 3),
         euler=shape(euler, 3),
