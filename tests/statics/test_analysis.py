@@ -13,7 +13,12 @@ from scipy.spatial.transform import Rotation
 
 import cablesag
 from cablesag import cables
-from cablesag.statics.analysis import elastic_catenary_dV_dH, tension_distribution
+from cablesag import geometry as geo
+from cablesag.statics.analysis import (
+    elastic_catenary_dV_dH,
+    simplified_system,
+    tension_distribution,
+)
 from references.moorpy_ref import moorpy_forward_batch
 
 MASS = 210.0  # [kg], the paper's Table I
@@ -266,3 +271,36 @@ def test_one_orientation_for_a_batch_equals_it_repeated(robot, rng):
     )
     np.testing.assert_allclose(one.H, each.H, rtol=1e-12)
     np.testing.assert_array_equal(one.euler, each.euler)
+
+
+def test_simplified_system_is_the_equilibrium_with_the_paper_cable_forces(robot, rng):
+    """Any H solving W_s H = f_s balances the platform with V of eq. 20 (built from scratch)."""
+    coms = random_coms(rng, 12)
+    eulers = rng.uniform(-0.1, 0.1, size=(12, 3))
+    position = geo.position_from_com(robot, coms, eulers)
+    g = geo.cable_geometry(robot, position, eulers)
+    w_ext = geo.external_wrench(robot, eulers, mass=MASS)
+    W_s, f_s = simplified_system(robot, g, w_ext)
+    assert W_s.shape == (12, 6, 8) and f_s.shape == (12, 6)
+    # Given W, the same system (the analysis passes its own).
+    again = simplified_system(robot, g, w_ext, W=geo.wrench_matrix(g))
+    np.testing.assert_allclose(again[0], W_s, rtol=1e-15)
+    for j in range(12):
+        H = np.linalg.lstsq(W_s[j], f_s[j], rcond=None)[0]
+        H = H + null_space(W_s[j]) @ rng.normal(0, 100.0, 2)  # any solution, not just one
+        _, _, x_b, z_b = cable_planes(robot, position[j], eulers[j])
+        L = np.hypot(x_b, z_b)
+        V = H * z_b / x_b + 0.5 * robot.w * L
+        resid = platform_residual(robot, position[j], eulers[j], H, V)
+        np.testing.assert_allclose(resid, 0.0, atol=1e-9 * MASS * robot.gravity)
+
+
+def test_simplified_system_broadcasts_wrenches_over_the_poses(robot, rng):
+    coms = random_coms(rng, 5)
+    g = geo.cable_geometry(robot, geo.position_from_com(robot, coms))
+    w_ext = rng.normal(0.0, 500.0, (3, 1, 6))  # three wrenches for every pose
+    W_s, f_s = simplified_system(robot, g, w_ext)
+    assert W_s.shape == (5, 6, 8) and f_s.shape == (3, 5, 6)
+    for k in range(3):
+        one = simplified_system(robot, g, w_ext[k, 0])[1]
+        np.testing.assert_allclose(f_s[k], one, rtol=1e-14, atol=1e-9)

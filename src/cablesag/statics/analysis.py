@@ -43,14 +43,17 @@ from cablesag._validation import (
     require_positive,
     require_shape,
 )
+from cablesag.geometry import wrench_matrix
 from cablesag.statics import distribution
 
 __all__ = [
     "ANALYSES",
     "BOUNDS",
     "METHODS",
+    "X_B_MIN",
     "StaticsResult",
     "elastic_catenary_dV_dH",
+    "simplified_system",
     "tension_distribution",
 ]
 
@@ -69,7 +72,7 @@ STATUS_NO_START = 5
 _EXACT_MAX_ITER = 30
 _EXACT_RTOL = 1e-12  # residual tolerance, relative to the external force or the largest H
 _BOUND_RTOL = 1e-9  # slack on the bounds re-checked after the exact solve, relative
-_X_B_MIN = 1e-9  # [m] below this span a cable counts as vertical (L / x_b breaks down)
+X_B_MIN = 1e-9  # [m] below this span a cable counts as vertical (L / x_b breaks down)
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,18 +343,60 @@ def _tension_b_bounds(a: FloatArray, c: FloatArray, tension: FloatArray) -> Floa
     return np.maximum((-a * c + np.sqrt(disc)) / k, 0.0)
 
 
+def simplified_system(
+    robot: Any, geometry: Any, w_ext: ArrayLike, *, W: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """The linear system of the simplified static analysis (eq. 20, 23) in the unknowns H.
+
+    ``W_s H = f_s`` with ``W_s = W diag(L / x_b)`` and
+    ``f_s = -w_ext + sum_i (w_i L_i / 2) [e_z; Rb_i x e_z]``: the cable force of eq. 20,
+    ``H_i (L_i / x_b,i) u_i - (w_i L_i / 2) e_z``, makes the platform's equilibrium linear in H.
+    Bounds on H (eq. 24) then make it a tension distribution problem
+    (`cablesag.statics.distribution`).
+
+    Parameters
+    ----------
+    robot : Robot
+        Only its cable weights ``w`` (m,) [N/m] are read.
+    geometry : CableGeometry
+        From `cablesag.geometry.cable_geometry`: its ``x_b``, ``L`` (..., m) [m] and ``Rb``
+        (..., m, 3) [m] are read (``Rb`` may also be (m, 3) for one orientation), and ``u``
+        unless ``W`` is given.
+    w_ext : array_like, shape (..., 6)
+        External wrench on the platform [N, N m], moments about the platform origin; its
+        batch shape broadcasts with that of ``geometry``.
+    W : ndarray, shape (..., 6, m), optional
+        The massless wrench matrix, if the caller has it (default
+        ``cablesag.geometry.wrench_matrix(geometry)``). The result keeps its memory layout.
+
+    Returns
+    -------
+    W_s : ndarray, shape (..., 6, m) [-]
+        Columns ``[u_i; Rb_i x u_i] L_i / x_b,i``. A vertical cable (``x_b < X_B_MIN``), where
+        the analysis is undefined, gets the column of ``x_b = 1`` m: callers mask those poses.
+    f_s : ndarray, shape (..., 6) [N, N m]
+        Broadcast batch shape of ``geometry`` and ``w_ext``.
+    """
+    if W is None:
+        W = wrench_matrix(geometry)
+    x_b, L, Rb = geometry.x_b, geometry.L, geometry.Rb
+    safe_x = np.where(x_b < X_B_MIN, 1.0, x_b)
+    W_s = W * (L / safe_x)[..., None, :]
+    half = 0.5 * robot.w * L  # w_i L_i / 2 [N], (..., m)
+    carried = np.zeros((*half.shape[:-1], 6))
+    carried[..., 2] = half.sum(axis=-1)
+    carried[..., 3] = (half * Rb[..., 1]).sum(axis=-1)  # Rb x e_z = (Rb_y, -Rb_x, 0)
+    carried[..., 4] = -(half * Rb[..., 0]).sum(axis=-1)
+    return W_s, carried - np.asarray(w_ext, dtype=np.float64)
+
+
 def _simplified_system(robot: Any, poses: _Poses, bounds: str) -> tuple[_System, dict[str, Any]]:
     g = poses.geometry
-    x_b, z_b, L = g.x_b, g.z_b, g.L
-    vertical = (x_b < _X_B_MIN).any(axis=1)
-    safe_x = np.where(x_b < _X_B_MIN, 1.0, x_b)
-    A = poses.W * (L / safe_x)[:, None, :]
-    half = 0.5 * robot.w * L  # w_i L_i / 2 [N], (N, m)
-    rhs = -poses.w_ext
-    rhs[:, 2] += half.sum(axis=1)
-    rhs[:, 3] += (half * g.Rb[..., 1]).sum(axis=1)  # Rb x e_z = (Rb_y, -Rb_x, 0)
-    rhs[:, 4] -= (half * g.Rb[..., 0]).sum(axis=1)
-    slope = z_b / safe_x
+    x_b, z_b = g.x_b, g.z_b
+    vertical = (x_b < X_B_MIN).any(axis=1)
+    A, rhs = simplified_system(robot, g, poses.w_ext, W=poses.W)
+    half = 0.5 * robot.w * g.L
+    slope = z_b / np.where(x_b < X_B_MIN, 1.0, x_b)
     if bounds == "H":
         lower, upper = robot.tension_min, robot.tension_max
     else:
