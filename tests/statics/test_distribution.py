@@ -538,3 +538,35 @@ def test_bad_input_is_refused(cogiro, kwargs, match):
     if method == "polygon":
         with pytest.raises(ValueError, match=match):
             feasible(args["W"], args["f"], args["lower"], args["upper"])
+
+
+@pytest.mark.parametrize("m", [6, 7, 8, 9])
+def test_feasible_margin_is_the_chebyshev_lp_optimum(m):
+    """margin=True: the largest s with forces in [lower + s, upper - s], against HiGHS."""
+    rng = np.random.default_rng(40 + m)
+    W8, f = _poses(rng, 120, box=1.4)
+    if m <= 8:
+        W = W8[:, :, :m]
+    else:
+        W = np.concatenate([W8, W8[:, :, :1] + rng.normal(0, 0.05, (120, 6, 1))], axis=2)
+    lo = rng.uniform(10.0, 400.0, (120, m))
+    up = lo + rng.uniform(2000.0, 8000.0, (120, m))
+    ok, margin = feasible(W, f, lo, up, margin=True)
+    ref = np.array([_margin(W[j], f[j], lo[j], up[j]) for j in range(len(W))])
+    np.testing.assert_allclose(margin, ref, rtol=1e-7, atol=1e-6)
+    np.testing.assert_array_equal(ok, feasible(W, f, lo, up))
+    assert ok.any() and not ok.all()
+    assert np.all(margin[ok] >= -1e-6) and np.all(margin[~ok] < 0)
+
+
+def test_feasible_margin_where_W_is_rank_deficient(cogiro):
+    """The HiGHS fallback: -inf where W t = f has no solution, the LP optimum where it has."""
+    W = np.repeat(cogiro[0][:1], 2, axis=0)
+    W[:, 5] = W[:, 3]  # rank 5
+    t_in = np.linspace(800.0, 1500.0, 8)
+    f = np.stack([W[0] @ t_in, W[1] @ t_in + np.array([0, 0, 0, 0, 0, 50.0])])
+    ok, margin = feasible(W, f, LOWER, UPPER, margin=True)
+    np.testing.assert_array_equal(ok, [True, False])
+    lo, up = np.full(8, LOWER), np.full(8, UPPER)
+    np.testing.assert_allclose(margin[0], _margin(W[0], f[0], lo, up), rtol=1e-7)
+    assert margin[1] == -np.inf

@@ -59,7 +59,7 @@ def test_chebyshev_margin_matches_the_lp_optimum(cogiro, lp, rng, analysis):
 
 
 @pytest.mark.parametrize("m", [6, 7, 8])
-def test_kernel_agrees_with_linprog_on_random_systems(lp, rng, m):
+def test_batch_feasible_agrees_with_linprog_on_random_systems(lp, rng, m):
     n = 200
     A = rng.normal(size=(n, 6, m))
     t_in = rng.uniform(1.0, 4.0, (n, m))
@@ -70,12 +70,13 @@ def test_kernel_agrees_with_linprog_on_random_systems(lp, rng, m):
         rng.normal(scale=8.0, size=(n, 6)),
     )
     lower, upper = np.full(m, 1.0), np.full(m, 4.0)
-    N, T, singular = kernel.null_space(A.transpose(1, 2, 0), f.T[:, None, :])
-    got = kernel.check(N, T, lower[:, None], upper[:, None], margin=True)
+    basis = distribution.batch_null_space(A.transpose(1, 2, 0), f.T[:, None, :])
+    singular = basis.singular
+    got = distribution.batch_feasible(basis, lower[:, None], upper[:, None], margin=True)
     ref = np.array([lp["feasible"](A[i], f[i], lower, upper) for i in range(n)])
     np.testing.assert_array_equal(got.feasible, ref)
     # The shortcut (an explicit solution well inside the bounds) gives the same answer.
-    quick = kernel.check(N, T, lower[:, None], upper[:, None])
+    quick = distribution.batch_feasible(basis, lower[:, None], upper[:, None])
     np.testing.assert_array_equal(quick.feasible, ref)
     assert not singular.any()
     assert ref.any() and not ref.all()
@@ -83,7 +84,7 @@ def test_kernel_agrees_with_linprog_on_random_systems(lp, rng, m):
     np.testing.assert_allclose(got.margin[:40], margins, rtol=1e-7, atol=1e-9)
 
 
-def test_kernel_handles_a_dependent_basis_and_a_singular_matrix(lp, rng):
+def test_batch_feasible_handles_a_dependent_basis_and_a_singular_matrix(lp, rng):
     n = 60
     A = rng.normal(size=(n, 6, 8))
     # Cables 0 and 1 parallel: the LU basis (first six columns) is singular, W is not.
@@ -92,9 +93,10 @@ def test_kernel_handles_a_dependent_basis_and_a_singular_matrix(lp, rng):
     A[n // 2 :, 5] = A[n // 2 :, 4]
     t_in = rng.uniform(1.0, 4.0, (n, 8))
     f = np.einsum("nij,nj->ni", A, t_in) + rng.normal(scale=0.5, size=(n, 6))
-    N, T, singular = kernel.null_space(A.transpose(1, 2, 0), f.T[:, None, :])
+    basis = distribution.batch_null_space(A.transpose(1, 2, 0), f.T[:, None, :])
+    singular = basis.singular
     lower, upper = np.full((8, 1), 1.0), np.full((8, 1), 4.0)
-    got = kernel.check(N, T, lower, upper, excluded=singular)
+    got = distribution.batch_feasible(basis, lower, upper, excluded=singular)
     np.testing.assert_array_equal(singular, np.arange(n) >= n // 2)
     ref = np.array([lp["feasible"](A[i], f[i], lower[:, 0], upper[:, 0]) for i in range(n // 2)])
     np.testing.assert_array_equal(got.feasible[: n // 2], ref)
@@ -121,7 +123,7 @@ def test_geometry_of_the_hot_path_equals_cablesag_geometry(cogiro, lp, rng):
         if analysis == "massless":
             A, f = kernel.massless_system(cab, wrench)
         else:
-            A, f, vertical = kernel.simplified_system(cab, wrench, cogiro.w)
+            A, f, vertical = kernel.simplified_system(cogiro, cab, wrench)
             assert not vertical.any()
         np.testing.assert_allclose(A.transpose(2, 0, 1), A_ref, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(f[:, 0, :].T, f_ref, rtol=1e-12, atol=1e-9)
@@ -135,7 +137,7 @@ def test_simplified_equilibrium_holds_with_the_paper_cable_forces(cogiro, rng):
     R = np.eye(3)
     cab = kernel.CableArrays.build(cogiro.anchors, cogiro.attachments, R, com - cogiro.com)
     w_ext = geo.external_wrench(cogiro, mass=MASS)
-    A, f, _ = kernel.simplified_system(cab, w_ext[None], cogiro.w)
+    A, f, _ = kernel.simplified_system(cogiro, cab, w_ext[None])
     H = np.linalg.lstsq(A[:, :, 0], f[:, 0, 0], rcond=None)[0]
     g = geo.cable_geometry(cogiro, com[0] - cogiro.com)
     V = H * g.z_b / g.x_b + 0.5 * cogiro.w * g.L

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import enum
 import functools
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -36,9 +37,14 @@ from numpy.typing import ArrayLike, NDArray
 from cablesag._validation import FloatArray, as_float_array, check_choice, require_shape
 
 __all__ = [
+    "FEASIBLE_RTOL",
     "METHODS",
+    "BatchNullSpace",
     "DistributionResult",
     "DistributionStatus",
+    "Feasibility",
+    "batch_feasible",
+    "batch_null_space",
     "distribute",
     "feasible",
     "null_space",
@@ -60,6 +66,17 @@ _PARALLEL_RTOL = 1e-11
 _NULL_ROW_ATOL = 1e-10
 # A polygon is degenerate (segment or point) when 2 area < this times its perimeter squared.
 _AREA_RTOL = 1e-10
+# Relative slack of the feasibility test (bounds of 5000 N: 5e-6 N).
+FEASIBLE_RTOL = 1e-9
+# Entries of A_B^-1 A_N above this mean the first n columns are nearly dependent at that pose:
+# its null space is recomputed from an SVD.
+_PIVOT_LIMIT = 1e8
+# Elimination without pivoting is kept where every pivot is at least this share of the largest
+# entry of its column (multipliers <= 100); other poses get a pivoted LU.
+_PIVOT_RTOL = 1e-2
+# Relative singular value below which the matrix of the feasibility test counts as
+# rank-deficient.
+_SVD_RANK_RTOL = 1e-12
 
 
 class DistributionStatus(enum.IntEnum):
@@ -351,32 +368,30 @@ def _sanitise(
 
 
 def _polygon(
-    N: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray, *, centroid: bool
+    N: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray
 ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
     """:func:`_polygon_block` over sub-blocks of ``_POLY_CHUNK`` poses."""
     B = N.shape[-1]
     if B <= _POLY_CHUNK:
-        return _polygon_block(N, b_lo, b_up, tol, centroid=centroid)
+        return _polygon_block(N, b_lo, b_up, tol)
     feas = np.empty(B, dtype=bool)
     lam = np.empty((2, B))
     area = np.empty(B)
     for s in range(0, B, _POLY_CHUNK):
         c = slice(s, s + _POLY_CHUNK)
-        feas[c], lam[:, c], area[c] = _polygon_block(
-            N[..., c], b_lo[:, c], b_up[:, c], tol[c], centroid=centroid
-        )
+        feas[c], lam[:, c], area[c] = _polygon_block(N[..., c], b_lo[:, c], b_up[:, c], tol[c])
     return feas, lam, area
 
 
 def _polygon_block(
-    N: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray, *, centroid: bool
+    N: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray
 ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
     """Emptiness test, centroid and area of {lam : b_lo <= N lam <= b_up}.
 
     ``N`` (m, 2, B), ``b_lo``/``b_up`` (m, B), ``tol`` (B,) [N]. Each of the 2m boundary lines
     is cut by the other slabs into one interval (an edge of the polygon, possibly empty), so the
     polygon is known from its edges without ordering its vertices. Returns feasible (B,),
-    centroid (2, B) and area (B,) (the last two zero unless ``centroid``).
+    centroid (2, B) and area (B,).
     """
     m, _, B = N.shape
     nrm = np.hypot(N[:, 0], N[:, 1])
@@ -420,8 +435,6 @@ def _polygon_block(
     length = hi - lo  # [N]: negative where the line misses the polygon
     touch = length >= -tol
     feas = touch.any(axis=(0, 1)) & fixed_ok
-    if not centroid:
-        return feas, np.zeros((2, B)), np.zeros(B)
 
     # Area and centroid from the edges alone: with r any point, edge j (length L_j, midpoint
     # M_j, distance h_j from r to its line) and r span a triangle of area L_j h_j / 2 and
@@ -506,6 +519,322 @@ def _parallel_cuts(
 
 
 # --------------------------------------------------------------------------------------------
+# The exact feasibility test, batch axis last
+#
+# For a pose with matrix A (n x m, rank n) and right-hand side f, {t : A t = f, lo <= t <= hi}
+# is non-empty if and only if, for every elementary vector r of the row space of A (minimal
+# support, Rockafellar 1969), |r . (t_p - mid)| <= |r| . half, with mid and half the middle
+# and half-width of the bounds and t_p any particular solution. The elementary vectors are the
+# linear dependencies of k + 1 rows of the null-space basis N (k = m - n <= 2): for k = 2 the
+# triple (i, j, l) gives r = (D_jl, -D_il, D_ij), D the 2 x 2 minors of N. The same numbers
+# give the Chebyshev margin in closed form (docs/tension-distribution.md).
+
+
+def _eliminate(A: FloatArray, f: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """``A_B^-1 [A_N, f]`` by Gauss-Jordan elimination without pivoting, batch last.
+
+    Much faster than one LAPACK call per pose; poses where a pivot falls below
+    `_PIVOT_RTOL` times the largest entry left in its column (where pivoting would matter)
+    are flagged for the pivoted solve.
+    """
+    rows, m, n = A.shape
+    M = np.empty((rows, m - rows + f.shape[1], n))
+    M[:, : m - rows] = A[:, rows:]
+    M[:, m - rows :] = f
+    B = A[:, :rows].copy()
+    column = np.abs(B).max(axis=0)  # (rows, n): scale of each basis column
+    flagged = np.zeros(n, dtype=bool)
+    for k in range(rows):
+        piv = B[k, k]
+        size = np.abs(piv)
+        flagged |= ~(size >= _PIVOT_RTOL * np.abs(B[k:, k]).max(axis=0))
+        flagged |= ~(size > 1e-10 * column[k])  # (nearly) dependent columns
+        inv = 1.0 / np.where(piv == 0.0, 1.0, piv)
+        B[k, k + 1 :] *= inv
+        M[k] *= inv
+        below = B[k + 1 :, k : k + 1]
+        B[k + 1 :, k + 1 :] -= below * B[k, None, k + 1 :]
+        M[k + 1 :] -= below * M[k, None]
+    for k in range(rows - 1, 0, -1):
+        M[:k] -= B[:k, k : k + 1] * M[k, None]
+    return M, flagged
+
+
+@dataclass(frozen=True, eq=False)
+class BatchNullSpace:
+    """Null space and particular solutions of ``A t = f`` for a batch, batch axis last.
+
+    Attributes
+    ----------
+    N : ndarray, shape (k, m, B)
+        k = m - n null-space vectors per pose (cables on axis 1), not orthonormal.
+    T : ndarray, shape (v, m, B) [N]
+        Particular solutions, one per right-hand side.
+    singular : ndarray of bool, shape (B,)
+        ``A`` has rank < n (to 1e-12 relative): ``N`` and ``T`` mean nothing there.
+    """
+
+    N: FloatArray
+    T: FloatArray
+    singular: NDArray[np.bool_]
+
+
+def batch_null_space(A: FloatArray, f: FloatArray) -> BatchNullSpace:
+    """Null space and particular solutions of ``A t = f`` for a batch, batch axis last.
+
+    With the first n columns as basis, ``N = [-A_B^-1 A_N; I]`` and ``t_p = [A_B^-1 f; 0]``:
+    by elimination without pivoting where that is safe, a pivoted LU elsewhere, and an SVD
+    where the basis is nearly singular. No input checks: this is the hot path of
+    :func:`feasible` and of the workspace sweeps.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, m, B)
+        Matrices, e.g. wrench matrices [-, m], m >= n; contiguous for speed.
+    f : ndarray, shape (n, v, B)
+        v right-hand sides per matrix [N, N m].
+
+    Returns
+    -------
+    BatchNullSpace
+    """
+    rows, m, n = A.shape
+    k = m - rows
+    v = f.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        X, redo = _eliminate(A, f)  # (rows, k + v, n)
+        redo |= ~np.isfinite(X).all(axis=(0, 1))
+        if k:
+            redo |= ~(np.abs(X[:, :k]).max(axis=(0, 1)) <= _PIVOT_LIMIT)
+    N = np.zeros((k, m, n))
+    T = np.zeros((v, m, n))
+    singular = np.zeros(n, dtype=bool)
+    if redo.any():
+        idx = np.flatnonzero(redo)
+        Ai = np.ascontiguousarray(A[:, :, idx].transpose(2, 0, 1))  # (p, rows, m)
+        fi = np.ascontiguousarray(f[:, :, idx].transpose(2, 0, 1))  # (p, rows, v)
+        svd: NDArray[np.bool_] = np.ones(idx.size, dtype=bool)
+        try:
+            Xi = np.linalg.solve(Ai[:, :, :rows], np.concatenate([Ai[:, :, rows:], fi], axis=2))
+            svd = np.asarray(~np.isfinite(Xi).all(axis=(1, 2)))
+            if k:
+                svd |= ~(np.abs(Xi[:, :, :k]).max(axis=(1, 2)) <= _PIVOT_LIMIT)
+            # A (nearly) singular basis can still give a moderate solution (dependent rows make
+            # every column consistent): |det| against Hadamard's bound sends those to the SVD.
+            basis = Ai[:, :, :rows]
+            bound = np.prod(np.sqrt(np.einsum("pij,pij->pj", basis, basis)), axis=1)
+            svd |= ~(np.abs(np.linalg.det(basis)) > _SVD_RANK_RTOL * bound)
+            X[:, :, idx] = Xi.transpose(1, 2, 0)
+        except np.linalg.LinAlgError:
+            pass
+    for j in range(k):
+        N[j, :rows] = -X[:, j]
+        N[j, rows + j] = 1.0
+    for j in range(v):
+        T[j, :rows] = X[:, k + j]
+    if redo.any() and svd.any():
+        sub = idx[svd]
+        U, S, Vt = np.linalg.svd(Ai[svd], full_matrices=True)
+        singular[sub] = ~(S[:, -1] > _SVD_RANK_RTOL * S[:, 0])
+        S_safe = np.where(S > 0, S, 1.0)
+        coeff = np.einsum("nji,njv->niv", U, fi[svd]) / S_safe[:, :, None]
+        T[:, :, sub] = np.einsum("nim,niv->vmn", Vt[:, :rows, :], coeff)
+        N[:, :, sub] = Vt[:, rows:, :].transpose(1, 2, 0)
+    return BatchNullSpace(N=N, T=T, singular=singular)
+
+
+@functools.cache
+def _circuits(m: int, k: int) -> tuple[NDArray[np.intp], ...]:
+    """Index arrays of the (k + 1)-subsets of m cables, and for k = 2 of the pairs in them."""
+    if k == 0:
+        return (np.arange(m),)
+    if k == 1:
+        P, Q = np.array(list(itertools.combinations(range(m), 2))).T
+        return P, Q
+    pairs = {p: i for i, p in enumerate(itertools.combinations(range(m), 2))}
+    P, Q = np.array(list(pairs)).T
+    I, J, K = np.array(list(itertools.combinations(range(m), 3))).T
+    JK = np.array([pairs[(j, l)] for j, l in zip(J, K, strict=True)])
+    IK = np.array([pairs[(i, l)] for i, l in zip(I, K, strict=True)])
+    IJ = np.array([pairs[(i, j)] for i, j in zip(I, J, strict=True)])
+    return P, Q, I, J, K, JK, IK, IJ
+
+
+@dataclass(frozen=True, eq=False)
+class Feasibility:
+    """Feasibility of a batch of poses for one set of bounds and every right-hand side.
+
+    Attributes
+    ----------
+    feasible : ndarray of bool, shape (B,)
+        Feasible for every right-hand side.
+    margin : ndarray, shape (B,) or None
+        Chebyshev margin [N], the minimum over right-hand sides (None unless asked for).
+    """
+
+    feasible: NDArray[np.bool_]
+    margin: FloatArray | None
+
+
+def _coefficients(N: FloatArray) -> tuple[list[NDArray[np.intp]], list[FloatArray]]:
+    """Support and coefficients of every elementary vector of the row space, per pose."""
+    k, m, n = N.shape
+    if k == 0:
+        (idx,) = _circuits(m, 0)
+        return [idx], [np.ones((m, n))]
+    if k == 1:
+        P, Q = _circuits(m, 1)
+        return [P, Q], [N[0][Q], -N[0][P]]
+    if k == 2:
+        P, Q, I, J, K, JK, IK, IJ = _circuits(m, 2)
+        D = N[0][P] * N[1][Q] - N[1][P] * N[0][Q]
+        return [I, J, K], [D[JK], -D[IK], D[IJ]]
+    raise ValueError(
+        f"the fast feasibility test handles up to dof + 2 cables, got {m} cables "
+        f"({k} degrees of redundancy)"
+    )
+
+
+def _certified(
+    N: FloatArray, T: FloatArray, mid: FloatArray, half: FloatArray
+) -> NDArray[np.bool_]:
+    """Poses shown feasible by one explicit solution well inside the bounds.
+
+    The solution of ``A t = f`` nearest the middle of the bounds, in the norm scaled by the
+    half-ranges, is ``t_p + N lam`` with ``lam`` from a k x k system; where it lies within
+    the bounds (with a relative inner margin above the rounding) the pose is feasible, and
+    the elementary-vector test is not needed there.
+    """
+    k, n = N.shape[0], T.shape[2]
+    ok = np.broadcast_to((half > 0).all(axis=0), (n,)).copy()
+    wgt = 1.0 / np.where(half > 0, half, 1.0) ** 2
+    inner = half * (1.0 - 1e3 * FEASIBLE_RTOL)
+    if k == 0:
+        for v in range(T.shape[0]):
+            ok &= (np.abs(T[v] - mid) <= inner).all(axis=0)
+        return ok
+    wN = [wgt * N[j] for j in range(k)]
+    G = [[(wN[a] * N[b]).sum(axis=0) for b in range(k)] for a in range(k)]
+    for v in range(T.shape[0]):
+        d = T[v] - mid
+        rhs = [-(wN[a] * d).sum(axis=0) for a in range(k)]
+        if k == 1:
+            lam = [rhs[0] / np.where(G[0][0] > 0, G[0][0], 1.0)]
+        else:
+            det = G[0][0] * G[1][1] - G[0][1] * G[1][0]
+            safe = np.where(det > 0, det, 1.0)
+            lam = [
+                (G[1][1] * rhs[0] - G[0][1] * rhs[1]) / safe,
+                (G[0][0] * rhs[1] - G[1][0] * rhs[0]) / safe,
+            ]
+            ok &= det > 0
+        for j in range(k):
+            d += N[j] * lam[j]
+        ok &= (np.abs(d) <= inner).all(axis=0)
+    return ok
+
+
+def batch_feasible(
+    basis: BatchNullSpace,
+    lower: FloatArray,
+    upper: FloatArray,
+    *,
+    margin: bool = False,
+    excluded: NDArray[np.bool_] | None = None,
+) -> Feasibility:
+    """Is ``{t : A t = f, lower <= t <= upper}`` non-empty, for every right-hand side?
+
+    The elementary-vector test (exact, m - n <= 2), batch axis last, no input checks. One
+    `batch_null_space` serves any number of bound sets.
+
+    Parameters
+    ----------
+    basis : BatchNullSpace
+        From `batch_null_space`.
+    lower, upper : ndarray, shape (m, 1) or (m, B)
+        Bounds on the unknowns [N]. Lower above upper makes the pose infeasible (its margin
+        is then still defined, and negative).
+    margin : bool
+        Also return the Chebyshev margin [N].
+    excluded : ndarray of bool, shape (B,), optional
+        Poses to report infeasible, margin -inf, whatever the numbers (e.g.
+        ``basis.singular``, or vertical cables).
+
+    Returns
+    -------
+    Feasibility
+    """
+    N, T = basis.N, basis.T
+    n = T.shape[2]
+    if not margin and n > 0:
+        # Most poses inside the workspace are settled by one explicit solution; the full
+        # test runs on the others only.
+        mid = 0.5 * (lower + upper)
+        half = 0.5 * (upper - lower)
+        sure = _certified(N, T, mid, half)
+        rest = np.flatnonzero(~sure)
+        ok = sure
+        if rest.size:
+
+            def cols(a: FloatArray) -> FloatArray:
+                return a if a.shape[-1] == 1 else a[..., rest]
+
+            sub = _elementary_test(
+                N[:, :, rest], T[:, :, rest], cols(lower), cols(upper), margin=False
+            )
+            ok[rest] = sub.feasible
+        if excluded is not None:
+            ok &= ~excluded
+        return Feasibility(feasible=ok, margin=None)
+    out = _elementary_test(N, T, lower, upper, margin=margin)
+    ok, worst = out.feasible, out.margin
+    if excluded is not None:
+        ok &= ~excluded
+        if worst is not None:
+            worst[excluded] = -np.inf
+    return Feasibility(feasible=ok, margin=worst)
+
+
+def _elementary_test(
+    N: FloatArray, T: FloatArray, lower: FloatArray, upper: FloatArray, *, margin: bool
+) -> Feasibility:
+    """The elementary-vector test (and margin) on every pose."""
+    n = T.shape[2]
+    idx, coef = _coefficients(N)
+    mid = 0.5 * (lower + upper)
+    half = 0.5 * (upper - lower)  # (m, 1) or (m, n): gathered per circuit, never broadcast
+    absc = [np.abs(c) for c in coef]
+    cap = absc[0] * half[idx[0]]
+    for i, a in zip(idx[1:], absc[1:], strict=True):
+        cap += a * half[i]
+    # slack >= -rtol (cap + s)  <=>  s <= cap (1 + rtol) / (1 - rtol)
+    limit = cap * ((1.0 + FEASIBLE_RTOL) / (1.0 - FEASIBLE_RTOL))
+    feasible = np.broadcast_to((half >= 0).all(axis=0), (n,)).copy()
+    norm = None
+    worst = None
+    if margin:
+        norm = absc[0].copy()
+        for a in absc[1:]:
+            norm += a
+        np.divide(1.0, norm, out=norm, where=norm > 0)  # 1 / ||r||_1 (0 for empty circuits)
+        worst = np.broadcast_to(half.min(axis=0), (n,)).copy()
+    tmp = np.empty_like(cap)
+    for v in range(T.shape[0]):
+        d = T[v] - mid
+        s = coef[0] * d[idx[0]]
+        for i, c in zip(idx[1:], coef[1:], strict=True):
+            np.multiply(c, d[i], out=tmp)
+            s += tmp
+        np.abs(s, out=s)
+        feasible &= (s <= limit).all(axis=0)
+        if worst is not None and norm is not None:
+            np.subtract(cap, s, out=s)
+            s *= norm
+            np.minimum(worst, s.min(axis=0), out=worst)
+    return Feasibility(feasible=feasible, margin=worst)
+
+
+# --------------------------------------------------------------------------------------------
 # Public functions
 
 
@@ -549,12 +878,15 @@ def null_space(W: ArrayLike, f: ArrayLike) -> tuple[FloatArray, FloatArray, NDAr
     return t_p.reshape(*batch, m), N.reshape(*batch, m, m - n), ok.reshape(batch)
 
 
-def feasible(W: ArrayLike, f: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> NDArray[np.bool_]:
+def feasible(
+    W: ArrayLike, f: ArrayLike, lower: ArrayLike, upper: ArrayLike, *, margin: bool = False
+) -> NDArray[np.bool_] | tuple[NDArray[np.bool_], FloatArray]:
     """Whether some forces ``lower <= t <= upper`` satisfy ``W t = f`` (wrench feasibility).
 
-    Exact and vectorised for m = n, n + 1 and n + 2 (emptiness of the point, interval or polygon
-    of feasible null-space coordinates); for m > n + 2 and for rank-deficient W it falls back
-    to one ``scipy.optimize.linprog`` (HiGHS) feasibility problem per pose.
+    Exact and vectorised for m = n, n + 1 and n + 2: the elementary-vector test of
+    `batch_feasible` on the null space of W (see ``docs/tension-distribution.md``). For
+    m > n + 2 and for rank-deficient W it falls back to one ``scipy.optimize.linprog`` (HiGHS)
+    problem per pose.
 
     Parameters
     ----------
@@ -564,63 +896,52 @@ def feasible(W: ArrayLike, f: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> 
         Wrench the cables must produce [N, N m].
     lower, upper : array_like, shape (..., m)
         Bounds on the cable forces [N], finite, ``lower <= upper``.
+    margin : bool
+        Also return the Chebyshev margin.
 
     Returns
     -------
-    ndarray of bool, shape (...)
-        True where such forces exist, the bounds being met to ``BOUND_RTOL`` times the largest
-        |bound| of the pose.
+    feasible : ndarray of bool, shape (...)
+        True where such forces exist, every check holding to a relative `FEASIBLE_RTOL`.
+    margin : ndarray, shape (...) [N]
+        Only with ``margin=True``: the largest s such that forces exist within
+        ``[lower + s, upper - s]``; negative where infeasible (how far the bounds would have to
+        widen), -inf where no forces at all satisfy ``W t = f``.
 
     Examples
     --------
     >>> W = [[1.0, -1.0, 0.5]]
     >>> bool(feasible(W, [0.0], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]))
     True
-    >>> bool(feasible(W, [9.0], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]))
-    False
+    >>> ok, s = feasible(W, [9.0], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0], margin=True)
+    >>> bool(ok), round(float(s), 6)
+    (False, -2.2)
     """
     Wb, fb, lob, upb, batch = _prepare(W, f, lower, upper)
     size, n, m = Wb.shape
-    out = np.zeros(size, dtype=bool)
+    ok = np.zeros(size, dtype=bool)
+    worst = np.full(size, -np.inf)
     if m > n + 2:
-        for j in range(size):
-            out[j] = _linprog_feasible(Wb[j], fb[j], lob[j], upb[j])
-        return out.reshape(batch)
-    for c in _chunks(size):
-        qr = _factor(Wb[c])
-        tp, N = _solve(qr, m, fb[c].T[:, None], null=True)
-        tp, N = _sanitise(tp[:, 0], N, qr.rank_ok)
-        lo, up = lob[c].T, upb[c].T
-        tol = BOUND_RTOL * np.maximum(np.abs(lo).max(axis=0), np.abs(up).max(axis=0))
-        with np.errstate(invalid="ignore"):
-            if m == n:
-                ok = np.all((tp >= lo - tol) & (tp <= up + tol), axis=0)
-            elif m == n + 1:
-                ok = _interval(N[:, 0], lo - tp, up - tp, tol)[0]
-            else:
-                ok = _polygon(N, lo - tp, up - tp, tol, centroid=False)[0]
-        out[c] = ok
-        for jj in np.flatnonzero(~qr.rank_ok):
-            g = int(c.start + jj)
-            out[g] = _linprog_feasible(Wb[g], fb[g], lob[g], upb[g])
-    return out.reshape(batch)
-
-
-def _interval(
-    a: FloatArray, b_lo: FloatArray, b_up: FloatArray, tol: FloatArray
-) -> tuple[NDArray[np.bool_], FloatArray]:
-    """Feasibility and midpoint of {x : b_lo <= a x <= b_up}, a (m, B): a 1-D null space."""
-    fixed = np.abs(a) <= _NULL_ROW_ATOL
-    a_safe = np.where(fixed, 1.0, a)
-    r1, r2 = b_lo / a_safe, b_up / a_safe
-    lo = np.where(fixed, -np.inf, np.minimum(r1, r2)).max(axis=0)
-    hi = np.where(fixed, np.inf, np.maximum(r1, r2)).min(axis=0)
-    fixed_ok = np.all(~fixed | ((b_lo <= tol) & (b_up >= -tol)), axis=0)
-    scale = np.where(fixed, 0.0, np.abs(a)).max(axis=0)
-    finite = np.isfinite(lo) & np.isfinite(hi)
-    ok = fixed_ok & (~finite | ((hi - lo) * scale >= -tol))
-    x = np.where(finite & ok, 0.5 * (np.where(finite, lo, 0) + np.where(finite, hi, 0)), 0.0)
-    return ok, x
+        fallback = np.arange(size)
+    else:
+        parts = []
+        for c in _chunks(size):
+            basis = batch_null_space(
+                np.ascontiguousarray(Wb[c].transpose(1, 2, 0)), fb[c].T[:, None, :]
+            )
+            res = batch_feasible(basis, lob[c].T, upb[c].T, margin=margin)
+            ok[c] = res.feasible
+            if res.margin is not None:
+                worst[c] = res.margin
+            parts.append(c.start + np.flatnonzero(basis.singular))
+        fallback = np.concatenate(parts) if parts else np.zeros(0, dtype=np.intp)
+    for j in fallback.tolist():
+        ok[j] = _linprog_feasible(Wb[j], fb[j], lob[j], upb[j])
+        if margin:
+            worst[j] = _linprog_margin(Wb[j], fb[j], lob[j], upb[j])
+    if margin:
+        return ok.reshape(batch), worst.reshape(batch)
+    return ok.reshape(batch)
 
 
 def _linprog_feasible(W: FloatArray, f: FloatArray, lo: FloatArray, up: FloatArray) -> bool:
@@ -630,6 +951,25 @@ def _linprog_feasible(W: FloatArray, f: FloatArray, lo: FloatArray, up: FloatArr
         np.zeros(W.shape[1]), A_eq=W, b_eq=f, bounds=np.stack([lo, up], axis=1), method="highs"
     )
     return bool(res.status == 0)
+
+
+def _linprog_margin(W: FloatArray, f: FloatArray, lo: FloatArray, up: FloatArray) -> float:
+    """max s subject to W t = f, lo + s <= t <= up - s (-inf where W t = f has no solution)."""
+    from scipy.optimize import linprog
+
+    n, m = W.shape
+    eye = np.eye(m)
+    one = np.ones((m, 1))
+    res = linprog(
+        np.append(np.zeros(m), -1.0),
+        A_ub=np.block([[eye, one], [-eye, one]]),
+        b_ub=np.concatenate([up, -lo]),
+        A_eq=np.hstack([W, np.zeros((n, 1))]),
+        b_eq=f,
+        bounds=(None, None),
+        method="highs",
+    )
+    return float(-res.fun) if res.status == 0 else -np.inf
 
 
 def distribute(
@@ -702,7 +1042,7 @@ def distribute(
         status = np.where(rank_ok, 0, _DEGENERATE).astype(np.int8)
 
         if method == "polygon":
-            feas, lam, area = _polygon(N, lo - tp, up - tp, tol, centroid=True)
+            feas, lam, area = _polygon(N, lo - tp, up - tp, tol)
             t = tp + np.einsum("mkb,kb->mb", N, lam)
             status[rank_ok & ~feas] = _INFEASIBLE
             assert out_area is not None

@@ -39,6 +39,8 @@ from cablesag._validation import (
     require_positive,
     require_shape,
 )
+from cablesag.statics import distribution
+from cablesag.statics.analysis import X_B_MIN
 from cablesag.workspace import kernel
 from cablesag.workspace._progress import ProgressLike, progress_reporter
 from cablesag.workspace.grid import Grid
@@ -129,7 +131,7 @@ def _limits(
         if eta_max is not None:
             upper = np.minimum(upper, eta_max * EA)
         return lower, upper
-    x_b = np.where(cab.x_b < kernel.X_B_MIN, 1.0, cab.x_b)
+    x_b = np.where(cab.x_b < X_B_MIN, 1.0, cab.x_b)
     if nu_min is not None:
         lower = np.maximum(lower, w * x_b / nu_min)
     if eta_max is not None:
@@ -168,14 +170,15 @@ def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, 
         w_ext = geometry.external_wrench(robot, euler, mass=req.mass)
         wrench = w_ext[None, :] + req.wrenches  # (v, 6)
         cab = kernel.CableArrays.build(robot.anchors, robot.attachments, R, com - R @ robot.com)
-        for analysis in analyses:
+        W = None
+        for analysis in analyses:  # "massless" sorts first: its matrix serves both
             if analysis == "massless":
-                A, f = kernel.massless_system(cab, wrench)
-                excluded = None
+                W, f = kernel.massless_system(cab, wrench)
+                A, excluded = W, None
             else:
-                A, f, excluded = kernel.simplified_system(cab, wrench, robot.w)
-            N, T, singular = kernel.null_space(A, f)
-            excluded = singular if excluded is None else excluded | singular
+                A, f, excluded = kernel.simplified_system(robot, cab, wrench, W=W)
+            basis = distribution.batch_null_space(A, f)
+            excluded = basis.singular if excluded is None else excluded | basis.singular
             for key in req.keys:
                 name, nu_min, eta_max = _key(key, req)
                 if name != analysis:
@@ -184,7 +187,9 @@ def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, 
                     lower, upper = _limits(robot, cab, analysis, nu_min, eta_max)
                 else:
                     lower, upper = robot.tension_min[:, None], robot.tension_max[:, None]
-                res = kernel.check(N, T, lower, upper, margin=req.margins, excluded=excluded)
+                res = distribution.batch_feasible(
+                    basis, lower, upper, margin=req.margins, excluded=excluded
+                )
                 masks[key] &= res.feasible
                 if res.margin is not None:
                     np.minimum(margins[key], res.margin, out=margins[key])
