@@ -387,9 +387,11 @@ class _Equations:
 
         From a previous iterate, the start is its forces moved along its cable stiffness:
         H0 = H + dH/dx_b dx_b + dH/dz_b dz_b (and V0 alike), off by O(step^2). Without one, a
-        stretched cable (chord L > L0) starts from the straight elastic cable's forces, within
-        the sag's share of the catenary's (small on a taut cable); the others, and any cable
-        whose start does not converge, take the model's own start.
+        stretched cable (chord L > L0) starts from the tension T of a taut elastic parabola,
+        L0 (1 + T/EA) = L + q^2 L^3/(24 T^2) (q the weight per length across the chord), by
+        one Newton step from the straight elastic tension EA (L - L0)/L0: within 1e-4 of the
+        catenary's forces on CoGiRo. The others, and any cable whose start does not converge,
+        take the model's own start.
         Returns H, V, the four stiffnesses (finite) and, per pose, whether every cable converged.
         """
         shape = x_b.shape
@@ -399,7 +401,15 @@ class _Equations:
             H0 = warm.H + warm.k[..., 0] * dx + warm.k[..., 1] * dz
             V0 = warm.V + warm.k[..., 2] * dx + warm.k[..., 3] * dz
         else:
-            t_l = self.EA * (L - L0) / (L0 * L)  # tension / chord, < 0 where not stretched
+            a = L0 / self.EA
+            c = L - L0
+            q = self.w * L0 * x_b / (L * L)
+            d = q * q * (L * L * L) / 24.0
+            t = c / a  # < 0 where not stretched: the model's own start
+            # F(T) = a T - c - d/T^2 is increasing and concave, F(t) <= 0: the step stays below
+            # the root, and positive
+            t = t - (a * t - c - d / (t * t)) / (a + 2.0 * d / (t * t * t))
+            t_l = np.where(c > 0, t / L, -1.0)
             H0 = t_l * x_b
             V0 = t_l * z_b + 0.5 * self.w * L0
         H0, V0 = H0.reshape(-1), V0.reshape(-1)
@@ -563,6 +573,7 @@ def _straight_cable_pose(
     attachments = np.asarray(robot.attachments, dtype=float)
     box = _frame_box(robot)
     frame = max(float(np.max(box[1] - box[0])), 1.0)
+    unit = np.r_[np.full(3, 1.0 / frame), np.ones(3)]  # step sizes relative to the frame, in rad
     eye = np.eye(6)
 
     def chords(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -589,22 +600,23 @@ def _straight_cable_pose(
         res_t, u_t, Rb_t = chords(trial)
         cost_t = np.einsum("km,km->k", res_t, res_t)
         better = cost_t < cost
-        if np.count_nonzero(better) == len(q):
-            q, res, u, Rb = trial, res_t, u_t, Rb_t
-        else:
-            q = np.where(better[:, None], trial, q)
-            res = np.where(better[:, None], res_t, res)
-            u = np.where(better[:, None, None], u_t, u)
-            Rb = np.where(better[:, None, None], Rb_t, Rb)
         small = np.abs(cost - cost_t) <= 1e-14 * (1.0 + cost)
-        size = np.maximum(
-            np.max(np.abs(step[:, :3]), axis=-1) / frame, np.max(np.abs(step[:, 3:]), axis=-1)
-        )
+        size = np.max(np.abs(step) * unit, axis=-1)
         small |= better & (size * size <= 5e-3 * last)
+        if np.count_nonzero(better) == len(q):
+            q, res, u, Rb, cost, last = trial, res_t, u_t, Rb_t, cost_t, size
+            lam *= 0.3
+            if np.count_nonzero(small) == len(q):
+                break
+            continue
+        q = np.where(better[:, None], trial, q)
+        res = np.where(better[:, None], res_t, res)
+        u = np.where(better[:, None, None], u_t, u)
+        Rb = np.where(better[:, None, None], Rb_t, Rb)
         last = np.where(better, size, last)
         cost = np.where(better, cost_t, cost)
         lam = np.where(better, lam * 0.3, lam * 10.0)
-        if np.all(small | ~better & (lam > 1e8)):
+        if np.count_nonzero(small | ~better & (lam > 1e8)) == len(q):
             break
     return q
 
