@@ -601,11 +601,16 @@ def batch_null_space(A: FloatArray, f: FloatArray) -> BatchNullSpace:
     rows, m, n = A.shape
     k = m - rows
     v = f.shape[1]
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        X, redo = _eliminate(A, f)  # (rows, k + v, n)
-        redo |= ~np.isfinite(X).all(axis=(0, 1))
-        if k:
-            redo |= ~(np.abs(X[:, :k]).max(axis=(0, 1)) <= _PIVOT_LIMIT)
+    if n < _SMALL:
+        # A few poses: one LAPACK solve costs less than the elimination's numpy calls.
+        X = np.zeros((rows, k + v, n))
+        redo = np.ones(n, dtype=bool)
+    else:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            X, redo = _eliminate(A, f)  # (rows, k + v, n)
+            redo |= ~np.isfinite(X).all(axis=(0, 1))
+            if k:
+                redo |= ~(np.abs(X[:, :k]).max(axis=(0, 1)) <= _PIVOT_LIMIT)
     N = np.zeros((k, m, n))
     T = np.zeros((v, m, n))
     singular = np.zeros(n, dtype=bool)
