@@ -403,20 +403,17 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     evaluation, arrays (n,).
     """
     n = x_b.size
-    out_h, out_v = np.array(H, dtype=np.float64), np.array(V, dtype=np.float64)
-    out_it = np.zeros(n, dtype=np.int64)
-    out_ok = np.zeros(n, dtype=bool)
-    out_c = np.zeros((3, n))
+    outputs = None  # made at the first compaction of the working set
     pos = None  # positions of the working set in the outputs (None: all, in order)
     xb, zb, l0, ea, ww = x_b, z_b, L0, EA, w
-    h, v = out_h.copy(), out_v.copy()
+    h, v = np.array(H, dtype=np.float64), np.array(V, dtype=np.float64)
     wm = np.zeros(n, dtype=bool) if warm is None else np.array(warm, dtype=bool)
     restart = np.count_nonzero(wm) > 0
     last = np.full(n, np.inf)  # size of each element's previous step
     live = np.ones(n, dtype=bool)
     it = np.zeros(n, dtype=np.int64)
     ok = np.zeros(n, dtype=bool)
-    c11 = c12 = c22 = out_c[0]
+    c11 = c12 = c22 = np.zeros(n)
 
     def invariants():
         return 0.5 * ww * l0, 1.0 / ea, (8 * _EPS) * xb, (8 * _EPS) * l0
@@ -424,12 +421,11 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     half_wl, inv_ea, x_tol, l0_tol = invariants()
 
     def store() -> None:
-        if pos is None:
-            out_h[:], out_v[:], out_it[:], out_ok[:] = h, v, it, ok
-            out_c[0], out_c[1], out_c[2] = c11, c12, c22
-        else:
-            out_h[pos], out_v[pos], out_it[pos], out_ok[pos] = h, v, it, ok
-            out_c[0, pos], out_c[1, pos], out_c[2, pos] = c11, c12, c22
+        for out, value in zip(outputs, (h, v, it, ok, c11, c12, c22), strict=True):
+            if pos is None:
+                out[:] = value
+            else:
+                out[pos] = value
 
     for _ in range(max_iter):
         x, z, c11, c12, c22, ta, tb = _irvine(h, v, l0, ea, ww)
@@ -449,11 +445,11 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
         z_tol = l0_tol * (np.abs(v) + half_wl) * (inv_ea + 2.0 / scale)
         at_rounding = (np.abs(rx) <= x_tol) & (np.abs(rz) <= z_tol)
         done = (step <= tol) | at_rounding
-        good = np.isfinite(h_new + v_new) & (h_new > 0)
+        good = np.isfinite(h_new + v_new)  # then h_new > 0: |damp du| <= 1
         move = live & good & ~at_rounding
         lost = None
-        if restart:
-            far = ~good | (damp < 1.0) | ~(step <= np.minimum(_WARM_STEP, 0.5 * last))
+        if restart:  # (a damped step is larger than _WARM_STEP)
+            far = ~good | ~(step <= np.minimum(_WARM_STEP, 0.5 * last))
             lost = live & wm & ~done & far
             last = step
             move &= ~lost
@@ -472,6 +468,8 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
         if alive == 0:
             break
         if alive < 0.5 * live.size and live.size > 16:
+            if outputs is None:
+                outputs = (h.copy(), v.copy(), it.copy(), ok.copy(), c11, c12, c22)
             store()
             keep = np.flatnonzero(live)
             pos = keep if pos is None else pos[keep]
@@ -479,8 +477,10 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
             h, v, it, ok, wm, last = h[keep], v[keep], it[keep], ok[keep], wm[keep], last[keep]
             half_wl, inv_ea, x_tol, l0_tol = invariants()
             live = np.ones(keep.size, dtype=bool)
+    if outputs is None:
+        return h, v, it, ok, (c11, c12, c22)
     store()
-    return out_h, out_v, out_it, out_ok, (out_c[0], out_c[1], out_c[2])
+    return outputs[0], outputs[1], outputs[2], outputs[3], outputs[4:]
 
 
 def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):

@@ -67,6 +67,7 @@ _BOUNDS_MARGIN = 0.5  # the frame: bounds enlarged by this fraction of their ext
 _Bool = NDArray[np.bool_]
 _Index = NDArray[np.intp] | slice  # rows of the batch: indices, or every row in order
 _ALL = slice(None)
+_MAX = np.maximum  # _MAX.reduce: a reduction without the Python wrapper of np.max
 
 # Relative Newton step at which each cable's forward problem stops: its error is then ~ step^2
 # (1e-16), its stiffness ~ step (1e-8, the size of a platform stiffness entry's round-off).
@@ -328,14 +329,15 @@ class _Equations:
         r += geometry._external_wrench(
             Rc, weight, None if self.applied is None else self.applied[index]
         )
-        # dB_i/dq = [I, -[Rb_i]x E]  (K, m, 3, 6); df_i/dq = -K_i dB_i/dq.
-        dRb = -skew_Rb @ E[:, None]  # (K, m, 3, 3)
-        K_dRb = Kc @ dRb
+        # dB_i/dq = [I, -[Rb_i]x E] and df_i/dq = -K_i dB_i/dq; the wrench of f_i is
+        # [f_i; [Rb_i]x f_i], whose moment also turns with Rb_i: d/dq = -[f_i]x dRb_i/dq. So
+        # J = -sum_i A_i [I, -[Rb_i]x E] + [0, sum_i [f_i]x [Rb_i]x E], A_i = [K_i; [Rb_i]x K_i].
+        A = np.concatenate([Kc, skew_Rb @ Kc], axis=-2)  # (K, m, 6, 3)
         J = np.empty((K, 6, 6))
-        J[:, :3, :3] = -Kc.sum(axis=1)
-        J[:, :3, 3:] = -K_dRb.sum(axis=1)
-        J[:, 3:, :3] = -(skew_Rb @ Kc).sum(axis=1)
-        J[:, 3:, 3:] = -(skew_Rb @ K_dRb + _skew(f) @ dRb).sum(axis=1)
+        J[:, :, :3] = -A.sum(axis=1)
+        B = (A @ skew_Rb).sum(axis=1)  # (K, 6, 3)
+        B[:, 3:] += (_skew(f) @ skew_Rb).sum(axis=1)
+        J[:, :, 3:] = B @ E
         # Gravity's moment (R c) x F_g about the origin turns with the platform:
         # d/dq = [F_g]x [R c]x E, and [a]x [b]x = b a^T - (a . b) I with F_g = (0, 0, weight).
         G = np.zeros((K, 3, 3))
@@ -370,9 +372,10 @@ class _Equations:
         E = geometry._euler_rate_matrix(q[:, 3:])
         r, J = self._assemble(T[..., None] * u, Kc, Rb, R @ self.c, E, _ALL)
         step = _solve(J, -r)
-        keep = np.isfinite(step).all(axis=-1)
-        keep &= np.max(np.abs(step[:, :3]), axis=-1) <= 0.1 * step_limit
-        keep &= np.max(np.abs(step[:, 3:]), axis=-1) <= 0.1
+        size = _MAX.reduce(
+            np.abs(step) * np.r_[np.full(3, 10.0 / step_limit), np.full(3, 10.0)], axis=-1
+        )
+        keep = size <= 1.0  # False for a NaN
         return np.where(keep[:, None], q + np.where(keep[:, None], step, 0.0), q)
 
     def _cables(
@@ -601,7 +604,7 @@ def _straight_cable_pose(
         cost_t = np.einsum("km,km->k", res_t, res_t)
         better = cost_t < cost
         small = np.abs(cost - cost_t) <= 1e-14 * (1.0 + cost)
-        size = np.max(np.abs(step) * unit, axis=-1)
+        size = _MAX.reduce(np.abs(step) * unit, axis=-1)
         small |= better & (size * size <= 5e-3 * last)
         if np.count_nonzero(better) == len(q):
             q, res, u, Rb, cost, last = trial, res_t, u_t, Rb_t, cost_t, size
@@ -739,7 +742,7 @@ def _newton(
             res = eqs.scaled_residual(state.r[newly], newly)
             reason[newly[res <= tol]] = _CONVERGED
             origin = q[newly, :3]
-            out = np.any((origin < low) | (origin > high), axis=-1)
+            out = np.logical_or.reduce((origin < low) | (origin > high), axis=-1)
             reason[newly[out & (res > tol)]] = _LEFT_BOUNDS
     reason[reason == _RUNNING] = _MAX_ITER
     return q, state, iterations, reason
@@ -766,7 +769,7 @@ def _modified_direction(
 def _limit(step: FloatArray, step_limit: float) -> FloatArray:
     """Shrink steps whose translation or rotation is too large, keeping their direction."""
     dp = np.sqrt(np.einsum("ki,ki->k", step[:, :3], step[:, :3]))
-    de = np.max(np.abs(step[:, 3:]), axis=-1)
+    de = _MAX.reduce(np.abs(step[:, 3:]), axis=-1)
     # the larger of the two overshoots (a NaN in a step makes it NaN: the step is dropped)
     over = np.maximum(dp * (1.0 / step_limit), de * (1.0 / _MAX_ANGLE_STEP))
     if np.count_nonzero(over <= 1.0) == len(step):
