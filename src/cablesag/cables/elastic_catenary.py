@@ -403,7 +403,7 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     evaluation, arrays (n,).
     """
     n = x_b.size
-    outputs = None  # made at the first compaction of the working set
+    outputs: tuple[np.ndarray, ...] | None = None  # made at the first compaction
     pos = None  # positions of the working set in the outputs (None: all, in order)
     xb, zb, l0, ea, ww = x_b, z_b, L0, EA, w
     h, v = np.array(H, dtype=np.float64), np.array(V, dtype=np.float64)
@@ -421,6 +421,7 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     half_wl, inv_ea, x_tol, l0_tol = invariants()
 
     def store() -> None:
+        assert outputs is not None
         for out, value in zip(outputs, (h, v, it, ok, c11, c12, c22), strict=True):
             if pos is None:
                 out[:] = value
