@@ -11,7 +11,7 @@ What is timed, in the same run:
 - the baseline a user would otherwise write, per pose, on the same equations (the 6 platform
   equilibrium equations, each evaluation solving the 8 elastic catenaries with cablesag's own
   forward solver, forces scaled as cablesag scales them), from the same initial guess (the
-  straight-chord pose): ``scipy.optimize.least_squares`` (trust-region reflective) and
+  stretched straight-chord pose): ``scipy.optimize.least_squares`` (trust-region reflective) and
   ``scipy.optimize.fsolve`` (MINPACK hybrd), both with finite-difference Jacobians. They run on
   the first ``--baseline-poses`` poses; rates are poses per second, so ratios compare like with
   like. Their solutions are compared with cablesag's as a check.
@@ -99,11 +99,15 @@ def baseline(robot, L0, q0, solver: str) -> tuple[np.ndarray, np.ndarray, int]:
 
 
 def straight_chord_guess(robot, L0) -> np.ndarray:
-    """The initial guess cablesag starts from by default, for the baselines."""
-    from cablesag.kinematics.forward import _straight_cable_pose
+    """The initial guess cablesag starts from by default, for the baselines: the straight-chord
+    fit from the workspace centre, stretched by one Newton step of straight elastic cables."""
+    from cablesag.kinematics.forward import _Equations, _frame_box, _straight_cable_pose
 
     centre = np.broadcast_to(np.r_[workspace_centre(robot), 0.0, 0.0, 0.0], (len(L0), 6))
-    return _straight_cable_pose(robot, L0, centre.copy())
+    q = _straight_cable_pose(robot, L0, centre.copy())
+    box = _frame_box(robot)
+    eqs = _Equations(robot, np.full(len(L0), MASS), None, np.asarray(L0, dtype=float))
+    return eqs.stretched(q, 0.25 * float(np.max(box[1] - box[0])))
 
 
 def convergence_study(robot, n: int, rng: np.random.Generator) -> None:

@@ -69,8 +69,8 @@ _Index = NDArray[np.intp] | slice  # rows of the batch: indices, or every row in
 _ALL = slice(None)
 _MAX = np.maximum  # _MAX.reduce: a reduction without the Python wrapper of np.max
 
-# Relative Newton step at which each cable's forward problem stops: its error is then ~ step^2
-# (1e-16), its stiffness ~ step (1e-8, the size of a platform stiffness entry's round-off).
+# Relative Newton step at which each cable's forward problem stops inside forward statics: its
+# forces are then off by ~ step^2 (1e-16 of the tensions), its stiffness by ~ step (1e-8).
 _CABLE_TOL = 1e-8
 _CABLE_MAX_ITER = 50
 
@@ -216,9 +216,15 @@ class _Equations:
     """The platform's equilibrium equations for one robot, on flat batches."""
 
     def __init__(
-        self, robot: Any, mass: FloatArray, applied: FloatArray | None, L0: FloatArray
+        self,
+        robot: Any,
+        mass: FloatArray,
+        applied: FloatArray | None,
+        L0: FloatArray,
+        cable_tol: float = _CABLE_TOL,
     ) -> None:
         self.robot = robot
+        self.cable_tol = cable_tol
         self.L0 = L0  # (K, m)
         self.mass = mass  # (K,)
         self.applied = applied  # (K, 6) or None
@@ -239,7 +245,8 @@ class _Equations:
         weight = mass * self.gravity
         if applied is not None:
             weight = np.maximum(weight, np.linalg.norm(applied[:, :3], axis=-1))
-        size = float(np.max(np.linalg.norm(self.attachments - self.c, axis=-1)))
+        arms = self.attachments - self.c
+        size = float(np.sqrt(np.max(np.einsum("mi,mi->m", arms, arms))))
         self.size = size if size > 0 else 1.0
         # Scaling of the residual: forces by the weight, moments by weight x platform size.
         self.scale = np.empty((len(mass), 6))
@@ -424,7 +431,7 @@ class _Equations:
             w,
             H0,
             V0,
-            tol=_CABLE_TOL,
+            tol=self.cable_tol,
             max_iter=_CABLE_MAX_ITER,
         )
         finite = np.isfinite(H + V)
@@ -979,7 +986,10 @@ def _result(
         return a.reshape((*batch, *tail))
 
     # Report the Euler angles in their principal range (b in [-pi/2, pi/2], a, c in (-pi, pi]).
-    euler = geometry._euler_from_rotation(geometry._rotation_from_euler(q[:, 3:]))
+    euler = q[:, 3:]
+    inside = (np.abs(euler) < [np.pi, 0.5 * np.pi - 1e-6, np.pi]) | (euler == np.pi)
+    if np.count_nonzero(inside) < inside.size:
+        euler = geometry._euler_from_rotation(geometry._rotation_from_euler(euler))
     return ForwardStaticsResult(
         position=shape(q[:, :3], 3),
         euler=shape(euler, 3),
@@ -1081,7 +1091,8 @@ def platform_stiffness(
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )
-    eqs = _Equations(robot, mass_flat, applied_flat, L0_flat)
+    # cables solved to the model's own tolerance: the stiffness is their compliance's inverse
+    eqs = _Equations(robot, mass_flat, applied_flat, L0_flat, cable_tol=1e-10)
     state = eqs.evaluate(q, np.arange(n))
     if not np.all(state.cables_ok):
         bad = int(np.flatnonzero(~state.cables_ok)[0])
