@@ -406,14 +406,14 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     outputs: tuple[np.ndarray, ...] | None = None  # made at the first compaction
     pos = None  # positions of the working set in the outputs (None: all, in order)
     xb, zb, l0, ea, ww = x_b, z_b, L0, EA, w
-    h, v = np.array(H, dtype=np.float64), np.array(V, dtype=np.float64)
-    wm = np.zeros(n, dtype=bool) if warm is None else np.array(warm, dtype=bool)
-    restart = np.count_nonzero(wm) > 0
+    h, v = H, V  # replaced, never written into, before any restart writes into them
+    restart = warm is not None and np.count_nonzero(warm) > 0
+    wm = np.array(warm, dtype=bool) if restart else np.zeros(n, dtype=bool)
     last = np.full(n, np.inf)  # size of each element's previous step
     live = np.ones(n, dtype=bool)
     it = np.zeros(n, dtype=np.int64)
     ok = np.zeros(n, dtype=bool)
-    c11 = c12 = c22 = np.zeros(n)
+    c11 = c12 = c22 = h
 
     def invariants():
         return 0.5 * ww * l0, 1.0 / ea, (8 * _EPS) * xb, (8 * _EPS) * l0
