@@ -3,10 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 import numpy as np
+
+from cablesag.cli._common import (
+    add_json_argument,
+    add_mass_argument,
+    add_robot_arguments,
+    console,
+    floats,
+    print_json,
+    robot_from_args,
+    table,
+)
 
 
 def register(subparsers: Any) -> None:
@@ -20,9 +30,7 @@ def register(subparsers: Any) -> None:
             "and how the solve went."
         ),
     )
-    parser.add_argument(
-        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
-    )
+    add_robot_arguments(parser)
     parser.add_argument(
         "--lengths",
         nargs="+",
@@ -31,9 +39,7 @@ def register(subparsers: Any) -> None:
         metavar="L",
         help="unstrained length of every cable, in cable order [m]",
     )
-    parser.add_argument(
-        "--mass", type=float, default=None, help="total moving mass at the centre of mass [kg]"
-    )
+    add_mass_argument(parser)
     parser.add_argument(
         "--guess-com",
         nargs=3,
@@ -42,28 +48,24 @@ def register(subparsers: Any) -> None:
         metavar=("X", "Y", "Z"),
         help="initial guess of the centre of mass [m] (default: straight-chord fit)",
     )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print; exit code 0 when the equilibrium was found, 1 otherwise."""
     from cablesag.kinematics.forward import forward_statics
-    from cablesag.robot import load_robot
 
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     result = forward_statics(robot, args.lengths, mass=args.mass, guess_com=args.guess_com)
     if args.json:
-        print(json.dumps(_as_dict(robot, result)))
+        print_json(_as_dict(robot, result))
     else:
         _print_table(robot, result)
     return 0 if bool(result.converged) else 1
 
 
 def _as_dict(robot: Any, r: Any) -> dict[str, Any]:
-    def floats(a: Any) -> Any:
-        return np.asarray(a, dtype=float).tolist()
-
     return {
         "robot": robot.name,
         "converged": bool(r.converged),
@@ -90,30 +92,30 @@ def _as_dict(robot: Any, r: Any) -> dict[str, Any]:
 
 
 def _print_table(robot: Any, r: Any) -> None:
-    from rich.console import Console
-    from rich.table import Table
+    from rich.markup import escape
 
-    console = Console()
+    out = console()
     status = "[green]converged[/green]" if bool(r.converged) else f"[red]{r.reason}[/red]"
-    console.print(
+    out.print(
         f"[bold]{robot.name}[/bold], total mass {float(r.mass):g} kg: {status}, "
         f"{int(r.iterations)} iterations, residual {float(r.residual):.3g} "
         f"(force {float(r.force_residual):.3g} N, moment {float(r.moment_residual):.3g} N m)"
     )
-    pose = Table(title="equilibrium pose")
+    pose = table("equilibrium pose")
     for column in ("", "x", "y", "z"):
         pose.add_column(column, justify="right")
-    pose.add_row("position [m]", *(f"{v:.6f}" for v in np.asarray(r.position)))
-    pose.add_row("centre of mass [m]", *(f"{v:.6f}" for v in np.asarray(r.com)))
-    pose.add_row("Euler a, b, c [rad]", *(f"{v:.3e}" for v in np.asarray(r.euler)))
-    console.print(pose)
-    table = Table(title="cables")
+    # Units in brackets are escaped: rich would read "[m]" as markup and drop it.
+    pose.add_row(escape("position [m]"), *(f"{v:.6f}" for v in np.asarray(r.position)))
+    pose.add_row(escape("centre of mass [m]"), *(f"{v:.6f}" for v in np.asarray(r.com)))
+    pose.add_row(escape("Euler a, b, c [rad]"), *(f"{v:.3e}" for v in np.asarray(r.euler)))
+    out.print(pose)
+    cables = table("cables")
     for column in ("cable", "L0 [m]", "H [N]", "V [N]", "tension A [N]", "tension B [N]", "strain"):
-        table.add_column(column, justify="right")
+        cables.add_column(escape(column), justify="right")
     for i, name in enumerate(robot.cable_names):
         flag = "" if bool(r.within_limits[i]) else " [yellow](outside limits)[/yellow]"
-        table.add_row(
-            name + flag,
+        cables.add_row(
+            escape(name) + flag,
             f"{r.L0[i]:.6f}",
             f"{r.H[i]:.2f}",
             f"{r.V[i]:.2f}",
@@ -121,4 +123,4 @@ def _print_table(robot: Any, r: Any) -> None:
             f"{r.tension_B[i]:.2f}",
             f"{r.strain[i]:.2e}",
         )
-    console.print(table)
+    out.print(cables)

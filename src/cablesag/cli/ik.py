@@ -3,14 +3,23 @@
 from __future__ import annotations
 
 import argparse
-import json
-import math
-import sys
 import warnings
 from typing import Any
 
 import numpy as np
 
+from cablesag.cli._common import (
+    add_json_argument,
+    add_mass_argument,
+    add_pose_arguments,
+    add_robot_arguments,
+    console,
+    euler_from_args,
+    floats,
+    print_json,
+    robot_from_args,
+    table,
+)
 from cablesag.statics.analysis import ANALYSES, BOUNDS, METHODS
 
 _EPILOG = (
@@ -34,40 +43,9 @@ def register(subparsers: Any) -> None:
         ),
         epilog=_EPILOG,
     )
-    p.add_argument(
-        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
-    )
-    where = p.add_mutually_exclusive_group(required=True)
-    where.add_argument(
-        "--position",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "Z"),
-        help="platform origin in the world frame [m]",
-    )
-    where.add_argument(
-        "--com",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "Z"),
-        help="platform centre of mass in the world frame [m]",
-    )
-    p.add_argument(
-        "--euler",
-        nargs=3,
-        type=float,
-        metavar=("A", "B", "C"),
-        default=(0.0, 0.0, 0.0),
-        help="intrinsic X-Y-Z Euler angles [rad, or deg with --degrees] (default: 0 0 0)",
-    )
-    p.add_argument("--degrees", action="store_true", help="--euler is in degrees")
-    p.add_argument(
-        "--mass",
-        type=float,
-        default=None,
-        metavar="KG",
-        help="total moving mass at the centre of mass [kg] (default: the robot's platform)",
-    )
+    add_robot_arguments(p)
+    add_pose_arguments(p, required=True)
+    add_mass_argument(p)
     p.add_argument(
         "--model",
         default="all",
@@ -107,32 +85,20 @@ def register(subparsers: Any) -> None:
         metavar="ETA",
         help="warn when eta_max passes this (default: the library's)",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
+    add_json_argument(p)
     p.set_defaults(func=run)
-
-
-def _floats(a: Any) -> Any:
-    """Array -> nested lists of floats, non-finite values as null (valid JSON)."""
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim == 0:
-        value = float(arr)
-        return value if math.isfinite(value) else None
-    return [_floats(x) for x in arr]
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cablesag ik``; returns the exit status."""
-    import cablesag
     from cablesag.geometry import com_from_position
     from cablesag.kinematics import inverse
 
-    robot = cablesag.load_robot(args.robot)
+    robot = robot_from_args(args)
     method = args.method
     if method is None:
         method = "polygon" if robot.m == robot.dof + 2 else "qp"
-    euler = np.asarray(args.euler, dtype=np.float64)
-    if args.degrees:
-        euler = np.deg2rad(euler)
+    euler = euler_from_args(args)
     options: dict[str, Any] = {}
     if args.nu_warn is not None:
         options["nu_warn"] = args.nu_warn
@@ -167,56 +133,56 @@ def run(args: argparse.Namespace) -> int:
         "method": method,
         "bounds": args.bounds,
         "mass": float(mass),
-        "position": _floats(position),
-        "com": _floats(com),
-        "euler": _floats(euler),
+        "position": floats(position),
+        "com": floats(com),
+        "euler": floats(euler),
         "feasible": feasible,
         "reason": "; ".join(reasons),
         # The worst case over the models shown.
-        "nu_max": _floats(np.nanmax([r.nu_max for r in results.values()])) if feasible else None,
-        "eta_max": _floats(np.nanmax([r.eta_max for r in results.values()])) if feasible else None,
+        "nu_max": floats(np.nanmax([r.nu_max for r in results.values()])) if feasible else None,
+        "eta_max": floats(np.nanmax([r.eta_max for r in results.values()])) if feasible else None,
         "models": {
             name: {
                 "analysis": r.analysis,
                 "feasible": bool(r.feasible),
-                "L0": _floats(r.L0),
-                "H": _floats(r.H),
-                "V": _floats(r.V),
-                "tension_B": _floats(r.tension_B),
-                "tension_A": _floats(r.tension_A),
-                "nu_max": _floats(r.nu_max),
-                "eta_max": _floats(r.eta_max),
+                "L0": floats(r.L0),
+                "H": floats(r.H),
+                "V": floats(r.V),
+                "tension_B": floats(r.tension_B),
+                "tension_A": floats(r.tension_A),
+                "nu_max": floats(r.nu_max),
+                "eta_max": floats(r.eta_max),
             }
             for name, r in results.items()
         },
         "warnings": notes,
     }
     if args.json:
-        json.dump(summary, sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        print_json(summary)
     else:
         _print_tables(robot, summary, results)
     return 0 if feasible else 1
 
 
 def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) -> None:
-    from rich.console import Console
     from rich.markup import escape
-    from rich.table import Table
 
-    console = Console(width=max(Console().width, 120))
+    out = console()
     pose = ", ".join(f"{v:.4f}" for v in summary["com"])
-    console.print(
+    out.print(
         f"[bold]{robot.name}[/bold]  centre of mass ({pose}) m, mass {summary['mass']:g} kg, "
         f"analysis {summary['analysis']}, method {summary['method']}"
     )
     if not summary["feasible"]:
-        console.print(f"[bold red]infeasible[/bold red]: {escape(summary['reason'])}")
+        out.print(f"[bold red]infeasible[/bold red]: {escape(summary['reason'])}")
         return
     names = list(results)
     ref = "elastic-catenary" if "elastic-catenary" in results else names[0]
     others = [n for n in names if n != ref]
-    lengths = Table(title=escape(f"unstrained lengths L0: {ref} [m], the others' difference [mm]"))
+    title = f"unstrained lengths L0: {ref} [m]"
+    if others:
+        title += ", the others' difference [mm]"
+    lengths = table(escape(title))
     lengths.add_column("cable")
     lengths.add_column(ref, justify="right")
     for name in others:
@@ -224,10 +190,10 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
     base = results[ref].L0
     for i, cable in enumerate(robot.cable_names):
         diffs = (f"{1e3 * (results[n].L0[i] - base[i]):+.3f}" for n in others)
-        lengths.add_row(cable, f"{base[i]:.6f}", *diffs)
+        lengths.add_row(escape(cable), f"{base[i]:.6f}", *diffs)
     lengths.add_row("nu_max", *(f"{float(results[n].nu_max):.4g}" for n in [ref, *others]))
     lengths.add_row("eta_max", *(f"{float(results[n].eta_max):.4g}" for n in [ref, *others]))
-    console.print(lengths)
+    out.print(lengths)
     # One force table per analysis, from its reference model (the elastic catenary, if shown).
     groups: dict[str, list[str]] = {}
     for name in names:
@@ -235,14 +201,14 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
     for analysis, members in groups.items():
         name = "elastic-catenary" if "elastic-catenary" in members else members[0]
         r = results[name]
-        forces = Table(title=escape(f"{name} forces [N] (H from the {analysis} analysis)"))
+        forces = table(escape(f"{name} forces [N] (H from the {analysis} analysis)"))
         for col in ("cable", "H", "V", "tension_B", "tension_A"):
             forces.add_column(col, justify="left" if col == "cable" else "right")
         for i, cable in enumerate(robot.cable_names):
             forces.add_row(
-                cable,
+                escape(cable),
                 *(f"{getattr(r, q)[i]:.3f}" for q in ("H", "V", "tension_B", "tension_A")),
             )
-        console.print(forces)
+        out.print(forces)
     for note in summary["warnings"]:
-        console.print(f"[yellow]warning[/yellow]: {escape(note)}")
+        out.print(f"[yellow]warning[/yellow]: {escape(note)}")

@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from cablesag.cli._common import add_robot_arguments, robot_from_args
+
 
 def register(subparsers: Any) -> None:
     """Add the ``reproduce`` sub-command to the ``cablesag`` parser."""
@@ -30,23 +32,7 @@ def register(subparsers: Any) -> None:
         metavar="DIR",
         help="folder for the results (default: ./cablesag-results/)",
     )
-    p.add_argument(
-        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
-    )
-    p.add_argument(
-        "--EA",
-        type=float,
-        default=None,
-        metavar="N",
-        help="cable axial stiffness [N] (needed for a CASPR model; replaces the file's)",
-    )
-    p.add_argument(
-        "--w",
-        type=float,
-        default=None,
-        metavar="N_PER_M",
-        help="cable weight per unit length [N/m] (needed for a CASPR model)",
-    )
+    add_robot_arguments(p)
     p.add_argument(
         "--quick", action="store_true", help="few samples per study (a few seconds; for tests)"
     )
@@ -58,10 +44,9 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the studies for parsed arguments; returns the exit status."""
-    from cablesag.robot import load_robot
     from cablesag.studies.reproduce import reproduce
 
-    robot = load_robot(args.robot, EA=args.EA, w=args.w)
+    robot = robot_from_args(args)
     start = time.perf_counter()
     kwargs = {
         "quick": args.quick,

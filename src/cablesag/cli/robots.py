@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from cablesag.cli._common import console, table
+
 
 def register(subparsers: Any) -> None:
     """Add the ``robots`` sub-command to the ``cablesag`` parser."""
@@ -29,14 +31,11 @@ def _span(values: Any) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cablesag robots``; returns the exit status."""
-    from rich.console import Console
     from rich.markup import escape
-    from rich.table import Table
 
     from cablesag.robot import builtin_robots, load_robot
 
-    console = Console(width=max(Console().width, 120))
-    table = Table(title="built-in robots (the first is the default)")
+    listing = table("built-in robots (the first is the default)")
     columns = (
         "name",
         "cables",
@@ -49,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         "description",
     )
     for column in columns:
-        table.add_column(
+        listing.add_column(
             escape(column),
             justify="left" if column in ("name", "description") else "right",
             no_wrap=column != "description",
@@ -57,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     for name in builtin_robots():
         robot = load_robot(name)
         extent = np.ptp(robot.anchors, axis=0)
-        table.add_row(
+        listing.add_row(
             name,
             str(robot.m),
             f"{robot.mass:g}",
@@ -68,5 +67,5 @@ def run(args: argparse.Namespace) -> int:
             f"{_span(robot.tension_min)}..{_span(robot.tension_max)}",
             escape(robot.description.strip().splitlines()[0].split(" (")[0]),
         )
-    console.print(table)
+    console().print(listing)
     return 0

@@ -3,11 +3,21 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from cablesag.cli._common import (
+    add_euler_arguments,
+    add_json_argument,
+    add_mass_argument,
+    add_robot_arguments,
+    dumps_json,
+    euler_from_args,
+    print_json,
+    robot_from_args,
+)
 
 _EPILOG = (
     "Regions: massless WFW (massless cables, bounds on tensions), simplified WFW (eq. 23, "
@@ -32,16 +42,8 @@ def register(subparsers: Any) -> None:
         ),
         epilog=_EPILOG,
     )
-    p.add_argument(
-        "--robot", default="cogiro", help="built-in robot name or robot file (default: cogiro)"
-    )
-    p.add_argument(
-        "--mass",
-        type=float,
-        default=None,
-        metavar="KG",
-        help="total moving mass at the centre of mass [kg] (default: the robot's platform)",
-    )
+    add_robot_arguments(p)
+    add_mass_argument(p)
     p.add_argument(
         "--bounds",
         nargs=6,
@@ -73,15 +75,11 @@ def register(subparsers: Any) -> None:
         metavar="Z",
         help="heights of top-view slices [m]: the grid is made of these slices only",
     )
-    p.add_argument(
-        "--euler",
-        nargs=3,
-        type=float,
-        metavar=("A", "B", "C"),
-        default=(0.0, 0.0, 0.0),
-        help="platform orientation, intrinsic X-Y-Z Euler angles [rad, or deg with --degrees]",
+    add_euler_arguments(
+        p,
+        help="platform orientation, intrinsic X-Y-Z Euler angles [rad, or deg with --degrees] "
+        "(default: 0 0 0)",
     )
-    p.add_argument("--degrees", action="store_true", help="--euler is in degrees")
     p.add_argument(
         "--nu-min",
         type=float,
@@ -126,7 +124,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_json_argument(p, help="print the summary as JSON instead of Markdown")
     p.set_defaults(func=run)
 
 
@@ -150,12 +148,11 @@ def _grid(args: argparse.Namespace, robot: Any) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Sweep the workspace for parsed arguments; returns the exit status."""
-    import cablesag
     from cablesag.workspace import compute_workspace
 
-    robot = cablesag.load_robot(args.robot)
+    robot = robot_from_args(args)
     grid = _grid(args, robot)
-    euler = np.deg2rad(args.euler) if args.degrees else np.asarray(args.euler, dtype=float)
+    euler = euler_from_args(args)
     box = None if args.wrench_box is None else np.reshape(args.wrench_box, (2, 6))
     result = compute_workspace(
         robot,
@@ -184,11 +181,11 @@ def run(args: argparse.Namespace) -> int:
     if args.z is not None:
         summary.pop("volume_m3", None)  # chosen slices: areas per height, not a volume
     summary["grid"] = {"shape": list(grid.shape), "bounds": _box(grid)}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "summary.json").write_text(dumps_json(summary) + "\n")
     (out / "summary.md").write_text(summary_markdown(summary))
     files += [out / "summary.json", out / "summary.md"]
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print_json(summary)
     else:
         print(summary_markdown(summary), end="")
         print("\nWrote " + ", ".join(str(f) for f in files))
