@@ -339,10 +339,14 @@ def asinhc_m1(e: FloatArray) -> FloatArray:
 def _asinhc_m1(e: FloatArray) -> FloatArray:
     """`asinhc_m1` on a float array, for callers already inside ``np.errstate``."""
     small = np.abs(e) < 2e-3
+    n_small = np.count_nonzero(small)
+    if n_small == 0:  # (only the branch needed: small batches pay per operation)
+        return np.arcsinh(e) / e - 1.0
     e2 = e * e
-    direct = np.arcsinh(e) / np.where(small, 1.0, e) - 1.0
     series = e2 * (-1.0 / 6.0 + e2 * (3.0 / 40.0 + e2 * (-5.0 / 112.0 + e2 * 35.0 / 1152.0)))
-    return np.where(small, series, direct)
+    if n_small == small.size:
+        return series
+    return np.where(small, series, np.arcsinh(e) / np.where(small, 1.0, e) - 1.0)
 
 
 def asinh_gap(t: FloatArray) -> FloatArray:

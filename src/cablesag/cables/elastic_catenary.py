@@ -91,18 +91,18 @@ def irvine(H, V, L0, EA, w) -> IrvineEvaluation:
     )
 
 
-def _irvine(H, V, L0, EA, w, light=None):
+def _irvine(H, V, L0, EA, w, light=None, cable=None):
     """`irvine` on float arrays of one shape, for callers inside ``np.errstate``: no checks.
 
-    ``light`` marks weightless elements (None: every w > 0). Returns x, z, dx_dH, dx_dV,
-    dz_dV, tension_A, tension_B.
+    ``light`` marks weightless elements (None: every w > 0). ``cable``: the constants of
+    `_cable_terms` for these cables, given by a solver that evaluates them again and again,
+    which also promises H > 0. Returns x, z, dx_dH, dx_dV, dz_dV, tension_A, tension_B.
     """
-    wl = w * L0
+    wl, e_l, half_wl, inv_ea = _cable_terms(L0, EA, w) if cable is None else cable
     b = V - wl  # vertical tension at A (along increasing arc length)
     tb = np.hypot(H, V)
     ta = np.hypot(H, b)
     tsum = ta + tb
-    e_l = L0 / EA
     # same sign: asinh(V/H) - asinh(b/H) = asinh(w L0 K), K = (V + b)/(V TA + b TB)
     vb = V + b
     k = vb / (V * ta + b * tb)
@@ -127,14 +127,21 @@ def _irvine(H, V, L0, EA, w, light=None):
         gp[opp] = (asinh_gap(a_b) + asinh_gap(a_a)) / wo
         p[opp] = (V[opp] / tb[opp] - b[opp] / ta[opp]) / wo
     x = H * (e_l + g)
-    z = L0 * (V - 0.5 * wl) * (1.0 / EA + 2.0 / tsum)
+    z = L0 * (V - half_wl) * (inv_ea + 2.0 / tsum)
     dx_dv = -H * L0 * vb / (tsum * tab)
-    flat = H == 0.0
-    if np.count_nonzero(flat):  # vertical cable: x = 0 exactly, and the limits of the terms in H
+    flat = None if cable is not None else H == 0.0
+    if flat is not None and np.count_nonzero(flat):
+        # vertical cable: x = 0 exactly, and the limits of the terms in H
         x = np.where(flat, 0.0, x)
         dx_dv = np.where(flat, 0.0, dx_dv)
         z = np.where(tsum > 0, z, L0 * V / EA)
     return x, z, e_l + gp, dx_dv, e_l + p, ta, tb
+
+
+def _cable_terms(L0, EA, w):
+    """w L0, L0/EA, w L0/2 and 1/EA: what `_irvine` needs of a cable besides its forces."""
+    wl = w * L0
+    return wl, L0 / EA, 0.5 * wl, 1.0 / EA
 
 
 # ----- initial guesses -------------------------------------------------------------------
@@ -416,9 +423,10 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
     c11 = c12 = c22 = h
 
     def invariants():
-        return 0.5 * ww * l0, 1.0 / ea, (8 * _EPS) * xb, (8 * _EPS) * l0
+        cable = _cable_terms(l0, ea, ww)
+        return cable, cable[2], cable[3], (8 * _EPS) * xb, (8 * _EPS) * l0
 
-    half_wl, inv_ea, x_tol, l0_tol = invariants()
+    cable, half_wl, inv_ea, x_tol, l0_tol = invariants()
 
     def store() -> None:
         assert outputs is not None
@@ -429,7 +437,7 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
                 out[pos] = value
 
     for _ in range(max_iter):
-        x, z, c11, c12, c22, ta, tb = _irvine(h, v, l0, ea, ww)
+        x, z, c11, c12, c22, ta, tb = _irvine(h, v, l0, ea, ww, cable=cable)
         it += live
         rx = x - xb
         rz = z - zb
@@ -476,7 +484,7 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
             pos = keep if pos is None else pos[keep]
             xb, zb, l0, ea, ww = x_b[pos], z_b[pos], L0[pos], EA[pos], w[pos]
             h, v, it, ok, wm, last = h[keep], v[keep], it[keep], ok[keep], wm[keep], last[keep]
-            half_wl, inv_ea, x_tol, l0_tol = invariants()
+            cable, half_wl, inv_ea, x_tol, l0_tol = invariants()
             live = np.ones(keep.size, dtype=bool)
     if outputs is None:
         return h, v, it, ok, (c11, c12, c22)
