@@ -450,12 +450,16 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
         damp = 1.0 / np.maximum(step, 1.0)
         h_new = h * np.exp(damp * du)
         v_new = v + damp * dv
-        # stop when the step is tiny (error left ~ step^2) or the residual is at rounding
-        z_tol = l0_tol * (np.abs(v) + half_wl) * (inv_ea + 2.0 / scale)
-        at_rounding = (np.abs(rx) <= x_tol) & (np.abs(rz) <= z_tol)
-        done = (step <= tol) | at_rounding
+        # stop when the step is tiny (error left ~ step^2) or the residual is at rounding (looked
+        # at only while some element's step is not tiny: its steps may be rounding noise)
         good = np.isfinite(h_new + v_new)  # then h_new > 0: |damp du| <= 1
-        move = live & good & ~at_rounding
+        done = step <= tol
+        move = live & good
+        if np.count_nonzero(done) < done.size:
+            z_tol = l0_tol * (np.abs(v) + half_wl) * (inv_ea + 2.0 / scale)
+            at_rounding = (np.abs(rx) <= x_tol) & (np.abs(rz) <= z_tol)
+            done |= at_rounding
+            move &= ~at_rounding
         lost = None
         if restart:  # (a damped step is larger than _WARM_STEP)
             far = ~good | ~(step <= np.minimum(_WARM_STEP, 0.5 * last))

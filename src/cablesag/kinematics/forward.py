@@ -379,9 +379,7 @@ class _Equations:
         E = geometry._euler_rate_matrix(q[:, 3:])
         r, J = self._assemble(T[..., None] * u, Kc, Rb, R @ self.c, E, _ALL)
         step = _solve(J, -r)
-        size = _MAX.reduce(
-            np.abs(step) * np.r_[np.full(3, 10.0 / step_limit), np.full(3, 10.0)], axis=-1
-        )
+        size = _MAX.reduce(np.abs(step) * np.array([10.0 / step_limit] * 3 + [10.0] * 3), axis=-1)
         keep = size <= 1.0  # False for a NaN
         return np.where(keep[:, None], q + np.where(keep[:, None], step, 0.0), q)
 
@@ -583,7 +581,7 @@ def _straight_cable_pose(
     attachments = np.asarray(robot.attachments, dtype=float)
     box = _frame_box(robot)
     frame = max(float(np.max(box[1] - box[0])), 1.0)
-    unit = np.r_[np.full(3, 1.0 / frame), np.ones(3)]  # step sizes relative to the frame, in rad
+    unit = np.array([1.0 / frame] * 3 + [1.0] * 3)  # step sizes relative to the frame, in rad
     eye = np.eye(6)
 
     def chords(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
