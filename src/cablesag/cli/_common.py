@@ -12,6 +12,7 @@ import copy
 import json
 import math
 import sys
+import textwrap
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -26,6 +27,43 @@ DEFAULT_ROBOT = "cogiro"
 ROBOT_HELP = f"built-in name, our .toml file or a CASPR *_cables.xml (default: {DEFAULT_ROBOT})"
 #: Width of the tables when the output is not a terminal (a pipe, a file, a test's capture).
 PIPE_WIDTH = 160
+
+
+# ---------------------------------------------------------------------------------------------
+# Help
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Wraps each paragraph of a description or epilog; keeps indented lines (examples) as typed."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        # Never split "./cablesag-workspace/" or "hefty-r2" at their hyphens.
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False)
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        blocks = []
+        for block in text.strip("\n").split("\n\n"):
+            if any(line.startswith("  ") for line in block.splitlines()):
+                blocks.append("\n".join(indent + line for line in block.splitlines()))
+            else:
+                blocks.append(
+                    textwrap.fill(
+                        " ".join(block.split()),
+                        width,
+                        initial_indent=indent,
+                        subsequent_indent=indent,
+                        break_on_hyphens=False,
+                    )
+                )
+        return "\n\n".join(blocks)
+
+
+def epilog(*paragraphs: str, examples: tuple[str, ...] = ()) -> str:
+    """Epilog text for :class:`HelpFormatter`: paragraphs, then indented example commands."""
+    parts = list(paragraphs)
+    if examples:
+        parts.append("\n".join(["Examples:", *(f"  {line}" for line in examples)]))
+    return "\n\n".join(parts)
 
 
 # ---------------------------------------------------------------------------------------------

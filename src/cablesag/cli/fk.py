@@ -8,26 +8,38 @@ from typing import Any
 import numpy as np
 
 from cablesag.cli._common import (
+    HelpFormatter,
     add_json_argument,
     add_mass_argument,
     add_robot_arguments,
     console,
+    epilog,
     floats,
     print_json,
     robot_from_args,
     table,
 )
 
+_P1_LENGTHS = ("10.261", "9.604", "9.945", "9.870", "10.226", "9.554", "9.984", "9.913")
+
 
 def register(subparsers: Any) -> None:
     """Add the ``fk`` sub-command to the ``cablesag`` parser."""
     parser = subparsers.add_parser(
         "fk",
-        help="forward statics: the equilibrium pose for given unstrained cable lengths",
+        help="forward statics: the equilibrium pose for given cable lengths",
+        formatter_class=HelpFormatter,
         description=(
             "Find the pose where the platform is in static equilibrium when its cables, of the "
             "given unstrained lengths, are elastic catenaries; print the pose, the cable forces "
             "and how the solve went."
+        ),
+        epilog=epilog(
+            "The lengths that hold a pose: 'cablesag ik --com X Y Z --model elastic-catenary "
+            "--analysis exact'. Lengths of other models give the pose they would really reach.",
+            "Exit status: 0 if the equilibrium was found, 1 if not, 2 on bad input.",
+            # Table I's P1 (0, 0, 1) with CoGiRo at 210 kg, in hefty-r2's lengths.
+            examples=("cablesag fk --mass 210 --lengths " + " ".join(_P1_LENGTHS),),
         ),
     )
     add_robot_arguments(parser)

@@ -9,11 +9,13 @@ from typing import Any
 import numpy as np
 
 from cablesag.cli._common import (
+    HelpFormatter,
     add_json_argument,
     add_mass_argument,
     add_pose_arguments,
     add_robot_arguments,
     console,
+    epilog,
     euler_from_args,
     floats,
     print_json,
@@ -22,11 +24,16 @@ from cablesag.cli._common import (
 )
 from cablesag.statics.analysis import ANALYSES, BOUNDS, METHODS
 
-_EPILOG = (
+_EPILOG = epilog(
     "Which analysis feeds which model: with --analysis simplified, massless and elastic use "
     "the massless tension distribution and the other models the simplified one (the paper's "
-    "Sec. VI); with massless or exact, every model uses that analysis' H. "
-    "Exit status: 0 if the pose is feasible for every model shown, 1 if not, 2 on bad input."
+    "Sec. VI); with massless or exact, every model uses that analysis' H.",
+    "Exit status: 0 if the pose is feasible for every model shown, 1 if not, 2 on bad input.",
+    examples=(
+        "cablesag ik --com 0 0 1 --mass 210",
+        "cablesag ik --com 2 1 1 --euler 0 0 5 --degrees --model hefty-r2 --analysis exact",
+        "cablesag ik --robot fast --position 0 0 150 --model elastic-catenary --json",
+    ),
 )
 
 
@@ -34,7 +41,8 @@ def register(subparsers: Any) -> None:
     """Add the ``ik`` sub-command to the ``cablesag`` parser."""
     p = subparsers.add_parser(
         "ik",
-        help="inverse kinematics: unstrained cable lengths and forces for a pose",
+        help="inverse kinematics: cable lengths and forces at a pose",
+        formatter_class=HelpFormatter,
         description=(
             "Tension distribution and inverse kinematics at one pose: the unstrained length "
             "L0, the horizontal and vertical tension components H and V and the end tensions "

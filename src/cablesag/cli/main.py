@@ -27,13 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cablesag {__version__}")
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"cablesag.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"cablesag.cli.{name}":
-                raise
-            continue
-        module.register(subparsers)
+        importlib.import_module(f"cablesag.cli.{name}").register(subparsers)
     return parser
 
 

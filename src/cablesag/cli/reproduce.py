@@ -8,14 +8,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from cablesag.cli._common import add_robot_arguments, robot_from_args
+from cablesag.cli._common import HelpFormatter, add_robot_arguments, epilog, robot_from_args
 
 
 def register(subparsers: Any) -> None:
     """Add the ``reproduce`` sub-command to the ``cablesag`` parser."""
     p = subparsers.add_parser(
         "reproduce",
-        help="run all the paper's studies: CSV tables, PNG figures and report.md",
+        help="run the paper's studies: CSV tables, figures and a report",
+        formatter_class=HelpFormatter,
         description=(
             "Run the studies of Nguyen et al. (IROS 2013) on a robot: the trajectory study "
             "(Fig. 3), the payload study (Fig. 4), the static poses (Table I) and the "
@@ -23,7 +24,13 @@ def register(subparsers: Any) -> None:
             "trajectory.csv, payload.csv, poses.csv, their figures, the workspace outputs and "
             "report.md, which sets what the paper claims beside what the numbers show."
         ),
-        epilog="Exit status: 0 on success, 2 on bad input.",
+        epilog=epilog(
+            "Exit status: 0 on success, 2 on bad input.",
+            examples=(
+                "cablesag reproduce --out results",
+                "cablesag reproduce --robot fast --quick --no-workspace",
+            ),
+        ),
     )
     p.add_argument(
         "--out",

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from cablesag.cli._common import console, table
+from cablesag.cli._common import HelpFormatter, console, table
 
 
 def register(subparsers: Any) -> None:
@@ -15,6 +15,7 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "robots",
         help="list the built-in robots",
+        formatter_class=HelpFormatter,
         description=(
             "List the robots shipped with cablesag, loadable by name (the first is the "
             "default). 'cablesag show NAME' prints one in detail."

@@ -9,9 +9,11 @@ from typing import Any
 import numpy as np
 
 from cablesag.cli._common import (
+    HelpFormatter,
     add_pose_arguments,
     add_robot_arguments,
     console,
+    epilog,
     pose_from_args,
     robot_from_args,
     table,
@@ -22,12 +24,21 @@ def register(subparsers: Any) -> None:
     """Add the ``show`` sub-command to the ``cablesag`` parser."""
     p = subparsers.add_parser(
         "show",
-        help="summary of a robot (cables, limits, mass), optionally drawn in 3D at a pose",
+        help="summary of a robot, optionally drawn in 3D at a pose",
+        formatter_class=HelpFormatter,
         description=(
             "Print a robot's cables (exit and attachment points, EA, w, tension limits) and "
             "platform (mass, centre of mass, inertia, workspace box). With a pose, also each "
             "cable's chord and span; with --plot, draw the robot at that pose (straight "
             "cables)."
+        ),
+        epilog=epilog(
+            "Exit status: 0 on success, 2 on bad input.",
+            examples=(
+                "cablesag show fast",
+                "cablesag show cogiro --com 0.5 0 2 --euler 0 0 10 --degrees --plot cogiro.png",
+                "cablesag show CoGiRo_cables.xml --EA 287178.5 --w 0.62784",
+            ),
         ),
     )
     add_robot_arguments(p, positional=True)
@@ -36,7 +47,12 @@ def register(subparsers: Any) -> None:
         position_help="platform origin in the world frame [m] (default for --plot: the "
         "workspace middle)",
     )
-    p.add_argument("--plot", default=None, metavar="FILE.png", help="draw the robot to FILE")
+    p.add_argument(
+        "--plot",
+        default=None,
+        metavar="FILE.png",
+        help="draw the robot at the pose to FILE (.png, .svg or .pdf)",
+    )
     p.set_defaults(func=run)
 
 

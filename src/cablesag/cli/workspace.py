@@ -9,23 +9,31 @@ from typing import Any
 import numpy as np
 
 from cablesag.cli._common import (
+    HelpFormatter,
     add_euler_arguments,
     add_json_argument,
     add_mass_argument,
     add_robot_arguments,
     dumps_json,
+    epilog,
     euler_from_args,
     print_json,
     robot_from_args,
 )
 
-_EPILOG = (
+_EPILOG = epilog(
     "Regions: massless WFW (massless cables, bounds on tensions), simplified WFW (eq. 23, "
     "bounds on H) and its valid part (H >= w x_b / nu_min per cable, eq. 25, and with "
     "--eta-max the larger end tension below eta_max EA). Positions are those of the "
-    "platform's centre of mass. Outputs in --out: workspace.npz or workspace.csv (the grid "
-    "with masks and margins), workspace_slices.png, workspace_3d.png, summary.json and "
-    "summary.md. Exit status: 0 on success, 2 on bad input."
+    "platform's centre of mass.",
+    "Outputs in --out: workspace.npz or workspace.csv (the grid with masks and margins), "
+    "workspace_slices.png, workspace_3d.png, summary.json and summary.md.",
+    "Exit status: 0 on success, 2 on bad input.",
+    examples=(
+        "cablesag workspace --mass 210 --step 0.5 --out cogiro-210kg",
+        "cablesag workspace --z 0.5 1 2 --step 0.2 --eta-max 0.004 --format csv",
+        "cablesag workspace --robot fast --step 10 --scheduler local --no-plots",
+    ),
 )
 
 
@@ -33,7 +41,8 @@ def register(subparsers: Any) -> None:
     """Add the ``workspace`` sub-command to the ``cablesag`` parser."""
     p = subparsers.add_parser(
         "workspace",
-        help="wrench-feasible workspace on a grid, and where the simplified model is valid",
+        help="wrench-feasible workspace on a grid, with validity maps",
+        formatter_class=HelpFormatter,
         description=(
             "Sweep a grid of centre-of-mass positions and map the massless and simplified "
             "wrench-feasible workspaces and the part of the latter where the simplified "
@@ -120,7 +129,11 @@ def register(subparsers: Any) -> None:
         help="run on Dask: a scheduler address (tcp://host:8786) or 'local' for a LocalCluster",
     )
     p.add_argument(
-        "--workers", type=int, default=None, metavar="N", help="threads in process (default: cores)"
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="threads when run in process (default: one per core)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
