@@ -18,25 +18,9 @@ from cablesag.kinematics.forward import (
     workspace_centre,
 )
 from references.moorpy_ref import moorpy_forward
+from references.paper import TABLE_I_COM as TABLE_I
+from references.paper import TABLE_I_MASS as TABLE_MASS
 
-# The paper's Table I: centre of mass of CoGiRo's platform [m], total mass 210 kg.
-TABLE_I = np.array(
-    [
-        [0.0, 0.0, 1.0],
-        [0.0, -2.0, 1.3],
-        [-3.0, 2.0, 0.2],
-        [5.0, 3.5, 0.5],
-        [4.0, 0.0, 0.7],
-        [4.0, -3.6, 1.0],
-        [-4.0, 3.0, 0.8],
-        [-5.0, 3.0, 1.1],
-        [0.0, 3.5, 0.9],
-        [2.0, 1.0, 1.0],
-        [-1.5, -0.5, 0.8],
-        [-2.0, 1.0, 0.6],
-    ]
-)
-TABLE_MASS = 210.0
 QUIET = {"nu_warn": math.inf, "eta_warn": math.inf}
 
 
@@ -120,6 +104,32 @@ def test_round_trip_table_one(cogiro):
     assert np.all(fk_c.converged), fk_c.reason
     np.testing.assert_allclose(fk_c.com, TABLE_I, rtol=0, atol=1e-7)
     np.testing.assert_allclose(fk_c.euler, 0.0, rtol=0, atol=1e-7)
+
+
+def test_stretched_predictor_lands_near_the_equilibrium(cogiro):
+    # Exact-analysis lengths: the commanded poses of Table I are the equilibria.
+    from cablesag.kinematics.forward import _Equations, _straight_cable_pose
+
+    ik = exact_lengths(cogiro, TABLE_I, TABLE_MASS)
+    L0 = np.asarray(ik.L0)
+    n = len(L0)
+    truth = np.concatenate(
+        [np.asarray(geometry.position_from_com(cogiro, TABLE_I)), np.zeros((n, 3))], axis=-1
+    )
+    start = np.broadcast_to(np.r_[workspace_centre(cogiro), 0.0, 0.0, 0.0], (n, 6)).copy()
+    fit = _straight_cable_pose(cogiro, L0, start)
+    eqs = _Equations(cogiro, np.full(n, TABLE_MASS), None, L0)
+    step_limit = 0.25 * float(np.max(np.diff(np.asarray(cogiro.bounds), axis=0)))
+    stretched = eqs.stretched(fit, step_limit)
+    gap_fit = np.max(np.abs(fit - truth), axis=-1)
+    gap_stretched = np.max(np.abs(stretched - truth), axis=-1)
+    # the fit misses the stretch (centimetres); one step of elastic cables adds it back
+    assert np.all(gap_fit > 5e-3)
+    assert np.all(gap_stretched < 1e-3)
+    assert np.all(gap_stretched < 0.05 * gap_fit)
+    # and Newton on the catenaries finishes from there in at most 3 iterations
+    fk = forward_statics(cogiro, L0, mass=TABLE_MASS)
+    assert np.all(fk.converged) and np.max(fk.iterations) <= 3
 
 
 def test_moorpy_balances_the_weight_table_one(cogiro):
