@@ -22,25 +22,8 @@ from cablesag.kinematics.inverse import (
 )
 from cablesag.statics.analysis import tension_distribution
 from references.moorpy_ref import moorpy_forward_batch
-
-MASS = 210.0  # [kg]
-# The paper's Table I: centre of mass of CoGiRo's platform [m], orientation 0.
-TABLE_I = np.array(
-    [
-        [0.0, 0.0, 1.0],
-        [0.0, -2.0, 1.3],
-        [-3.0, 2.0, 0.2],
-        [5.0, 3.5, 0.5],
-        [4.0, 0.0, 0.7],
-        [4.0, -3.6, 1.0],
-        [-4.0, 3.0, 0.8],
-        [-5.0, 3.0, 1.1],
-        [0.0, 3.5, 0.9],
-        [2.0, 1.0, 1.0],
-        [-1.5, -0.5, 0.8],
-        [-2.0, 1.0, 0.6],
-    ]
-)
+from references.paper import TABLE_I_COM as TABLE_I
+from references.paper import TABLE_I_MASS as MASS  # [kg]
 
 
 @pytest.fixture(scope="module")
