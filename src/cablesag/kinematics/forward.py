@@ -862,8 +862,8 @@ def forward_statics(
     >>> ik = cablesag.inverse_kinematics(robot, com=(0.0, 0.0, 1.0), mass=210.0,
     ...                                  model="elastic-catenary", analysis="exact")
     >>> fk = cablesag.forward_statics(robot, ik.L0, mass=210.0)
-    >>> bool(fk.converged), fk.com.round(6).tolist()
-    (True, [0.0, 0.0, 1.0])
+    >>> bool(fk.converged), float(abs(fk.com - (0.0, 0.0, 1.0)).max()) < 1e-9
+    (True, True)
     """
     L0_arr = _check_lengths(robot, L0)
     batch = L0_arr.shape[:-1]
