@@ -783,10 +783,6 @@ def _limit(step: FloatArray, step_limit: float) -> FloatArray:
     return np.where(factor[:, None] > 0, step, 0.0) * factor[:, None]
 
 
-def _take(state: _State, rows: NDArray[np.intp]) -> _State:
-    return _State(**{k: v[rows] for k, v in vars(state).items()})
-
-
 def _accept(
     q: FloatArray,
     state: _State,
