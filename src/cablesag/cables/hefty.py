@@ -63,6 +63,24 @@ def hefty_length(x_b, z_b, H, EA, w, order):
     return L0, dl_dx, dl_dz, dl_dh
 
 
+def hefty_L0(x_b, z_b, H, EA, w, order):
+    """L0 of eq. 31 to ``order`` of R alone: `hefty_length` without its derivatives.
+
+    The inverse problem's kernel (float arrays that broadcast, x_b > 0, H > 0; no checks).
+    """
+    h = w * x_b / (2.0 * H)
+    s1 = shc(h)
+    m = np.arcsinh(z_b / (x_b * s1))  # catenary_shape's m, reusing sinh(h)/h
+    cm = np.cosh(m)
+    phi = cm * s1
+    if order >= 2:
+        e = H / EA
+        phi = phi - 0.5 * e * (1.0 + np.cosh(2.0 * m) * shc(2.0 * h))
+        if order >= 3:
+            phi = phi + 0.25 * e * e * (3.0 * cm * s1 + np.cosh(3.0 * m) * shc(3.0 * h))
+    return x_b * phi
+
+
 class Hefty(CableModel):
     """Simplified hefty cable (Gouttefarde 2012; Nguyen 2013): V = H z_b/x_b + w L/2 (eq. 20),
     L0 from eq. 31 to order 1, 2 or 3 of R. Needs x_b > 0.
@@ -84,7 +102,7 @@ class Hefty(CableModel):
         return f"hefty-r{self.order}"
 
     def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
-        L0 = hefty_length(x_b, z_b, H, EA, w, self.order)[0]
+        L0 = hefty_L0(x_b, z_b, H, EA, w, self.order)
         chord = np.hypot(x_b, z_b)
         V = H * z_b / x_b + 0.5 * w * chord
         return InverseResult(
