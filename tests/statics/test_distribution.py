@@ -184,6 +184,28 @@ def test_polygon_centroid_equals_vertex_enumeration(cogiro):
     assert checked >= 1000
 
 
+def test_one_pose_polygon_equals_vertex_enumeration(cogiro):
+    """One pose at a time takes the plain-float polygon: same answers as the enumeration."""
+    W, f = cogiro[0][:400], cogiro[1][:400]
+    rng = np.random.default_rng(11)
+    lo = rng.uniform(50.0, 700.0, (len(W), 8))
+    up = rng.uniform(1200.0, 3000.0, (len(W), 8))
+    lo[:100], up[:100] = LOWER, UPPER
+    counts = {True: 0, False: 0}
+    for j in range(len(W)):
+        res = distribute(W[j], f[j], lo[j], up[j])
+        ref = _brute_polygon(W[j], f[j], lo[j], up[j])
+        counts[ref is not None] += 1
+        if ref is None:
+            assert not res.success and res.status == DistributionStatus.INFEASIBLE
+            assert np.all((res.tensions >= lo[j]) & (res.tensions <= up[j]))
+            continue
+        assert res.success, res.message()
+        np.testing.assert_allclose(res.tensions, ref[0], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(res.area, ref[1], rtol=1e-9, atol=1e-6)
+    assert counts[True] >= 150 and counts[False] >= 50
+
+
 def test_polygon_result_is_in_the_null_space_form(cogiro):
     W, f = cogiro[0][:200], cogiro[1][:200]
     res = distribute(W, f, LOWER, UPPER)

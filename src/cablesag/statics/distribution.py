@@ -324,8 +324,11 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
             Rj = qr.R[pose].tolist()
             for c, col in enumerate(rhs[:, :, pose].T.tolist()):
                 y: list[float] = []
-                for i in range(n):
-                    y.append((col[i] - sum(Rj[a][i] * y[a] for a in range(i))) / Rj[i][i])
+                for i, Ri in enumerate(zip(*Rj, strict=True)):  # Ri: column i of R
+                    acc = 0.0
+                    for r, ya in zip(Ri, y, strict=False):  # the first i entries
+                        acc += r * ya
+                    y.append((col[i] - acc) / Ri[i])
                 X[:n, c, pose] = y
     else:
         R = qr.R
@@ -372,6 +375,11 @@ def _polygon(
 ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
     """:func:`_polygon_block` over sub-blocks of ``_POLY_CHUNK`` poses."""
     B = N.shape[-1]
+    if B == 1:
+        one = _polygon_one(N[:, :, 0].tolist(), b_lo[:, 0].tolist(), b_up[:, 0].tolist(), tol[0])
+        if one is not None:
+            feas1, lam1, area1 = one
+            return np.array([feas1]), np.array(lam1)[:, None], np.array([area1])
     if B <= _POLY_CHUNK:
         return _polygon_block(N, b_lo, b_up, tol)
     feas = np.empty(B, dtype=bool)
@@ -460,6 +468,91 @@ def _polygon_block(
         lam = r + np.where(norm > 0, (wt[:, :, None] * M).sum(axis=(0, 1)) / norm, 0.0)
     area = np.where(good & feas, 0.5 * area2, 0.0)
     return feas, lam, area
+
+
+def _polygon_one(
+    N: list[list[float]], b_lo: list[float], b_up: list[float], tol: float
+) -> tuple[bool, list[float], float] | None:
+    """`_polygon_block` of one pose in plain floats: a numpy call costs more than the
+    arithmetic of one polygon. The same steps in the same order; None (the caller then
+    uses the block) where a null-space row is fixed or two rows are parallel (rare).
+    """
+    ux, uy, up, lo = [], [], [], []
+    for (n0, n1), bl, bu in zip(N, b_lo, b_up, strict=True):
+        nrm = math.hypot(n0, n1)
+        if nrm <= _NULL_ROW_ATOL:
+            return None
+        inv = 1.0 / nrm
+        ux.append(n0 * inv)
+        uy.append(n1 * inv)
+        up.append(bu * inv)
+        lo.append(bl * inv)
+    half = [0.5 * (a - b) for a, b in zip(up, lo, strict=True)]
+    mid = [0.5 * (a + b) for a, b in zip(up, lo, strict=True)]
+    limit = 1.0 / _PARALLEL_RTOL
+    slabs = list(enumerate(zip(ux, uy, half, mid, strict=True)))
+    edges = []  # (cable, offset, sign of the outward normal, end points) of each boundary line
+    for i, (uxi, uyi, q_u, q_l) in enumerate(zip(ux, uy, up, lo, strict=True)):
+        dx, dy = -uyi, uxi  # direction of line i
+        lo_u = lo_l = -math.inf  # [upper line, lower line]
+        hi_u = hi_l = math.inf
+        for k, (uxk, uyk, half_k, mid_k) in slabs:
+            if k == i:
+                continue
+            c = uxk * dx + uyk * dy
+            if c == 0.0:
+                return None
+            inv_c = 1.0 / c
+            reach = abs(inv_c)
+            if reach >= limit:
+                return None
+            reach *= half_k
+            g_c = (uxk * uxi + uyk * uyi) * inv_c
+            start = mid_k * inv_c - reach
+            reach *= 2.0
+            s = start - g_c * q_u
+            if s > lo_u:
+                lo_u = s
+            s += reach
+            if s < hi_u:
+                hi_u = s
+            s = start - g_c * q_l
+            if s > lo_l:
+                lo_l = s
+            s += reach
+            if s < hi_l:
+                hi_l = s
+        edges.append((i, q_u, 1.0, lo_u, hi_u))
+        edges.append((i, q_l, -1.0, lo_l, hi_l))
+    touching = [e for e in edges if e[4] - e[3] >= -tol]
+    if not touching:
+        return False, [0.0, 0.0], 0.0
+    # Edge midpoints, the reference point r (their mean), then the triangles (r, edge j).
+    mids = []
+    for i, q, _, s_lo, s_hi in touching:
+        s = 0.5 * (s_lo + s_hi)
+        mids.append((q * ux[i] - s * uy[i], q * uy[i] + s * ux[i]))
+    rx = sum(p[0] for p in mids) / len(mids)
+    ry = sum(p[1] for p in mids) / len(mids)
+    area2 = perim = wx = wy = sx = sy = 0.0
+    for (i, q, sign, s_lo, s_hi), (mx, my) in zip(touching, mids, strict=True):
+        seg = s_hi - s_lo
+        if not seg > 0:
+            continue
+        wt = seg * sign * (q - (rx * ux[i] + ry * uy[i]))
+        area2 += wt
+        perim += seg
+        wx += wt * (mx - rx)
+        wy += wt * (my - ry)
+        sx += seg * (mx - rx)
+        sy += seg * (my - ry)
+    if area2 > _AREA_RTOL * perim * perim:
+        norm = 1.5 * area2
+        return True, [rx + wx / norm, ry + wy / norm], 0.5 * area2
+    # a segment or a point: the mean of its edges weighted by length, or the touching points
+    if perim > 0:
+        return True, [rx + sx / perim, ry + sy / perim], 0.0
+    return True, [rx, ry], 0.0
 
 
 @functools.cache
@@ -1014,12 +1107,29 @@ def distribute(
     """
     check_choice("method", method, METHODS)
     Wb, fb, lob, upb, batch = _prepare(W, f, lower, upper)
-    size, n, m = Wb.shape
+    n, m = Wb.shape[1:]
     if method == "polygon" and m != n + 2:
         raise ValueError(
             f"method 'polygon' needs m = n + 2 cables, got m = {m} cables for n = {n} "
             "degrees of freedom; use 'closed-form', 'improved-closed-form' or 'qp'"
         )
+    return _distribute(Wb, fb, lob, upb, method, batch)
+
+
+def _distribute(
+    Wb: FloatArray,
+    fb: FloatArray,
+    lob: FloatArray,
+    upb: FloatArray,
+    method: str,
+    batch: tuple[int, ...],
+) -> DistributionResult:
+    """`distribute` on checked, flattened inputs: W (B, n, m), f (B, n), bounds (B, m).
+
+    What the static analyses call: their systems are valid by construction (the polygon
+    method with m = n + 2), so they skip the checks. ``batch`` is the shape of the result.
+    """
+    size, n, m = Wb.shape
     k = m - n
     out_t = np.zeros((size, m))
     out_status = np.zeros(size, dtype=np.int8)
