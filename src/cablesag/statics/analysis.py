@@ -29,6 +29,7 @@ Everything is vectorised over a batch of poses: no Python loop over poses in the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -165,6 +166,25 @@ def _vector3(name: str, value: ArrayLike, unit: str) -> FloatArray:
     return arr
 
 
+def _resolve(
+    robot: Any,
+    com: ArrayLike | None,
+    position: ArrayLike | None,
+    euler: ArrayLike,
+    mass: ArrayLike | None,
+    applied: ArrayLike | None,
+    *,
+    analysis: str,
+    method: str,
+    bounds: str,
+) -> _Poses:
+    """Check the options and the poses of a public call once; the rest runs without checks."""
+    check_choice("analysis", analysis, ANALYSES)
+    check_choice("method", method, METHODS)
+    check_choice("bounds", bounds, BOUNDS)
+    return _prepare(robot, com, position, euler, mass, applied)
+
+
 def _prepare(
     robot: Any,
     com: ArrayLike | None,
@@ -183,22 +203,23 @@ def _prepare(
     assert value is not None
     point = _vector3(given, value, "m")
     angles = _vector3("euler", euler, "rad")
-    parts: dict[str, np.ndarray] = {given: point[..., 0], "euler": angles[..., 0]}
+    parts: dict[str, tuple[int, ...]] = {given: point.shape[:-1], "euler": angles.shape[:-1]}
     mass_arr = None
     if mass is not None:
         mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
-        parts["mass"] = mass_arr
+        parts["mass"] = mass_arr.shape
     applied_arr = None
     if applied is not None:
         applied_arr = as_float_array("applied", applied, unit="N, N m")
         require_shape("applied", applied_arr, (6,), what="force [N] and moment [N m]")
-        parts["applied"] = applied_arr[..., 0]
+        parts["applied"] = applied_arr.shape[:-1]
+    shapes = set(parts.values())
     try:
-        shape = np.broadcast_shapes(*(p.shape for p in parts.values()))
+        shape = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*parts.values())
     except ValueError as exc:
-        shapes = ", ".join(f"{k} batch {v.shape}" for k, v in parts.items())
-        raise ValueError(f"pose inputs do not broadcast together: {shapes}") from exc
-    n = int(np.prod(shape, dtype=np.int64))
+        listed = ", ".join(f"{k} batch {v}" for k, v in parts.items())
+        raise ValueError(f"pose inputs do not broadcast together: {listed}") from exc
+    n = math.prod(shape)
     point = _flatten(point, shape, n, (3,), keep_single=False)
     # A single orientation stays single: the geometry then rotates the attachments once.
     angles = _flatten(angles, shape, n, (3,))
@@ -206,16 +227,37 @@ def _prepare(
         mass_arr = _flatten(mass_arr, shape, n, ())
     if applied_arr is not None:
         applied_arr = _flatten(applied_arr, shape, n, (6,))
-    if com is not None:
-        origin = geometry.position_from_com(robot, point, angles)
-    else:
-        origin = point
-    g = geometry.cable_geometry(robot, origin, angles)
+    # The checked inputs go to geometry's check-free kernels: one rotation, R c once.
+    R = geometry._rotation_from_euler(angles)
+    rc = R @ robot.com
+    origin = point - rc if com is not None else point
+    g = _geometry(robot, origin, angles, R)
     W = geometry.wrench_matrix(g)
-    w_ext = geometry.external_wrench(robot, angles, mass=mass_arr, applied=applied_arr)
-    w_ext = np.broadcast_to(w_ext, (n, 6))
-    angles = np.broadcast_to(angles, (n, 3))
-    return _Poses(tuple(shape), origin, angles, g, W, w_ext)
+    weight = -robot.gravity * (robot.mass if mass_arr is None else mass_arr)
+    w_ext = geometry._external_wrench(rc, weight, applied_arr)
+    return _Poses(tuple(shape), origin, _expand(angles, (n, 3)), g, W, _expand(w_ext, (n, 6)))
+
+
+def _geometry(robot: Any, origin: FloatArray, euler: FloatArray, R: FloatArray) -> Any:
+    """`geometry.cable_geometry` of checked poses (origin (N, 3), R (3, 3) or (N, 3, 3))."""
+    Rb, B, AB, x_b, z_b, L, h = geometry._chords(robot.anchors, robot.attachments, origin, R)
+    if not np.all(L > 0):
+        geometry.cable_geometry(robot, origin, euler)  # raises its error naming the cable
+    u = AB  # a fresh buffer: u = (A - B) / L
+    np.divide(u, -L[..., None], out=u)
+    n, m = L.shape
+    return geometry.CableGeometry(
+        R=_expand(R, (n, 3, 3)),
+        position=origin,
+        A=robot.anchors,
+        B=B,
+        Rb=_expand(Rb, (n, m, 3)),
+        L=L,
+        u=u,
+        h=h,
+        x_b=x_b,
+        z_b=z_b,
+    )
 
 
 def _flatten(
@@ -225,9 +267,19 @@ def _flatten(
     own = arr.shape[: arr.ndim - len(tail)]
     if keep_single and own == ():
         return arr
-    if own != shape:
+    if own != shape and math.prod(own) != n:
         arr = np.broadcast_to(arr, (*shape, *tail))
     return arr.reshape(n, *tail)
+
+
+def _expand(arr: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``arr`` broadcast to ``shape``; a reshaped view when no axis grows (broadcast_to costs
+    microseconds that one pose notices)."""
+    if arr.shape == shape:
+        return arr
+    if arr.size == math.prod(shape):
+        return arr.reshape(shape)
+    return np.broadcast_to(arr, shape)
 
 
 # --------------------------------------------------------------------------------------------
@@ -280,16 +332,22 @@ class _Solved:
 
 def _distribute(systems: list[_System], method: str) -> list[_Solved]:
     """Solve several systems of the same batch in one call (the call has a fixed cost)."""
+    n, m = systems[0].A.shape[0], systems[0].A.shape[-1]
+    if method == "polygon" and m != systems[0].A.shape[1] + 2:
+        # the public function says why (it needs m = n + 2)
+        distribution.distribute(systems[0].A, systems[0].rhs, 0.0, 1.0, method=method)
+    # The systems are valid by construction: the check-free distribution, on flat arrays.
     if len(systems) == 1:
         s = systems[0]
-        res = distribution.distribute(s.A, s.rhs, s.lower, s.upper, method=method)
-        return [_Solved(res.tensions, np.asarray(res.success, dtype=bool), res, 0)]
-    n, m = systems[0].A.shape[0], systems[0].A.shape[-1]
-    A = np.concatenate([s.A for s in systems])
-    rhs = np.concatenate([s.rhs for s in systems])
-    lower = np.concatenate([np.broadcast_to(s.lower, (n, m)) for s in systems])
-    upper = np.concatenate([np.broadcast_to(s.upper, (n, m)) for s in systems])
-    res = distribution.distribute(A, rhs, lower, upper, method=method)
+        A, rhs, lower, upper = s.A, s.rhs, _expand(s.lower, (n, m)), _expand(s.upper, (n, m))
+    else:
+        A = np.concatenate([s.A for s in systems])
+        rhs = np.concatenate([s.rhs for s in systems])
+        lower = np.concatenate([_expand(s.lower, (n, m)) for s in systems])
+        upper = np.concatenate([_expand(s.upper, (n, m)) for s in systems])
+    res = distribution._distribute(A, rhs, lower, upper, method, (A.shape[0],))
+    if len(systems) == 1:
+        return [_Solved(res.tensions, res.success, res, 0)]
     ok = np.asarray(res.success, dtype=bool)
     return [
         _Solved(res.tensions[k * n : (k + 1) * n], ok[k * n : (k + 1) * n], res, k * n)
@@ -716,8 +774,7 @@ def tension_distribution(
     >>> bool(r.feasible), r.H.shape
     (True, (8,))
     """
-    check_choice("analysis", analysis, ANALYSES)
-    check_choice("method", method, METHODS)
-    check_choice("bounds", bounds, BOUNDS)
-    poses = _prepare(robot, com, position, euler, mass, applied)
+    poses = _resolve(
+        robot, com, position, euler, mass, applied, analysis=analysis, method=method, bounds=bounds
+    )
     return _finish(poses, _solve(robot, poses, (analysis,), method, bounds)[analysis])
