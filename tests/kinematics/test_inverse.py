@@ -260,9 +260,10 @@ def test_a_model_inverse_that_fails_is_flagged(robot, monkeypatch):
 
     real = cables.model("catenary")
 
-    class Failing:
-        def inverse(self, x_b, z_b, H, *, EA, w):
-            r = real.inverse(x_b, z_b, H, EA=EA, w=w)
+    class Failing(type(real)):
+        # the model's kernel, which both its public inverse and inverse_kinematics call
+        def _inverse(self, x_b, z_b, H, EA, w):
+            r = super()._inverse(x_b, z_b, H, EA, w)
             converged = np.ones(np.shape(r.L0), dtype=bool)
             converged[1, 3] = False  # cable 3 of the second pose
             return type(r)(r.L0, r.V, r.H, r.tension_A, r.tension_B, converged, r.iterations)

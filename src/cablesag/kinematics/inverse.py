@@ -197,9 +197,20 @@ def _model_result(
     ok = np.asarray(flat["feasible"], dtype=bool)
     n, m = H.shape
     converged = np.ones(n, dtype=bool)
-    inverse = cables.model(name).inverse
+    model = cables.model(name)
+
+    def inverse(x_b: FloatArray, z_b: FloatArray, H: FloatArray) -> cables.InverseResult:
+        # The analyses give finite spans and forces, and the robot's EA and w are checked;
+        # only x_b > 0 and H > 0 are left to the model's checks (and its error if not).
+        if not (np.all(x_b > 0) and np.all(H > 0)):
+            return model.inverse(x_b, z_b, H, EA=robot.EA, w=robot.w)
+        shape = H.shape
+        return model._inverse(
+            x_b, z_b, H, np.broadcast_to(robot.EA, shape), np.broadcast_to(robot.w, shape)
+        )
+
     if ok.all():
-        r = inverse(x_b, z_b, H, EA=robot.EA, w=robot.w)
+        r = inverse(x_b, z_b, H)
         L0, V, tA, tB = (
             np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
         )
@@ -209,7 +220,7 @@ def _model_result(
     else:
         L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
         if ok.any():
-            r = inverse(x_b[ok], z_b[ok], H[ok], EA=robot.EA, w=robot.w)
+            r = inverse(x_b[ok], z_b[ok], H[ok])
             L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
             converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
     feasible = statics.feasible
@@ -351,13 +362,12 @@ def inverse_kinematics(
     """
     names = tuple(cables.MODEL_NAMES)
     check_choice("model", model, (*names, "all"))
-    check_choice("analysis", analysis, _analysis.ANALYSES)
-    check_choice("method", method, _analysis.METHODS)
-    check_choice("bounds", bounds, _analysis.BOUNDS)
     nu_warn = _threshold("nu_warn", nu_warn)
     eta_warn = _threshold("eta_warn", eta_warn)
     wanted = names if model == "all" else (model,)
-    poses = _analysis._prepare(robot, com, position, euler, mass, applied)
+    poses = _analysis._resolve(
+        robot, com, position, euler, mass, applied, analysis=analysis, method=method, bounds=bounds
+    )
     g = poses.geometry
     feeds = {name: _feeding_analysis(name, analysis) for name in wanted}
     needed = tuple(a for a in _analysis.ANALYSES if a in feeds.values())
