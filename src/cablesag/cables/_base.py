@@ -312,6 +312,10 @@ def shc(t: FloatArray) -> FloatArray:
     """sinh(t)/t, exact to rounding for all t (1 at t = 0)."""
     t = np.asarray(t, dtype=np.float64)
     small = np.abs(t) < 1e-3
+    n_small = np.count_nonzero(small)
+    if n_small == 0:  # (only the branch needed: small batches pay per operation)
+        with np.errstate(invalid="ignore", over="ignore"):
+            return np.asarray(np.sinh(t) / t)
     t2 = t * t
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         direct = np.sinh(t) / np.where(small, 1.0, t)
