@@ -29,6 +29,7 @@ import enum
 import functools
 import itertools
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +57,8 @@ METHODS = ("polygon", "closed-form", "improved-closed-form", "qp")
 # arrays in smaller blocks, so that they stay in cache.
 _CHUNK = 2048
 _POLY_CHUNK = 512
+# Up to this many poses, the polygon is built pose by pose in plain floats.
+_FLOAT_POSES = 4
 # W is rank-deficient when a diagonal entry of R (W^T = Q R) falls below this times its row norm.
 RANK_RTOL = 1e-10
 # Bounds are met when violated by at most this times the largest |bound| of the pose.
@@ -321,15 +324,9 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
         # on 6 x 6 systems, and LAPACK's trtrs would wake OpenBLAS threads (milliseconds on a
         # busy machine).
         for pose in np.flatnonzero(qr.rank_ok).tolist():
-            Rj = qr.R[pose].tolist()
+            Rt = list(zip(*qr.R[pose].tolist(), strict=True))
             for c, col in enumerate(rhs[:, :, pose].T.tolist()):
-                y: list[float] = []
-                for i, Ri in enumerate(zip(*Rj, strict=True)):  # Ri: column i of R
-                    acc = 0.0
-                    for r, ya in zip(Ri, y, strict=False):  # the first i entries
-                        acc += r * ya
-                    y.append((col[i] - acc) / Ri[i])
-                X[:n, c, pose] = y
+                X[:n, c, pose] = _solve_lower(Rt, col)
     else:
         R = qr.R
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -351,6 +348,90 @@ def _solve(qr: _QR, m: int, rhs: FloatArray, *, null: bool) -> tuple[FloatArray,
         proj *= 2.0
         sub -= v[:, None, :] * proj[None]
     return X[:, :p], X[:, p:]
+
+
+def _solve_lower(Rt: list[tuple[float, ...]], rhs: list[float]) -> list[float]:
+    """y with R^T y = rhs by forward substitution in plain floats (``Rt[i]``: column i of R;
+    only its first i + 1 entries are read)."""
+    y: list[float] = []
+    for i, Ri in enumerate(Rt):
+        acc = 0.0
+        for r, ya in zip(Ri, y, strict=False):  # the first i entries
+            acc += r * ya
+        y.append((rhs[i] - acc) / Ri[i])
+    return y
+
+
+def _dot(a: list[float], b: list[float]) -> float:
+    """sum a_i b_i over the shorter of the two, correctly rounded."""
+    return math.fsum(map(operator.mul, a, b))
+
+
+def _minus(a: list[float], b: list[float]) -> list[float]:
+    return list(map(operator.sub, a, b))
+
+
+def _polygon_floats(
+    Wb: FloatArray, fb: FloatArray, lob: FloatArray, upb: FloatArray, batch: tuple[int, ...]
+) -> DistributionResult | None:
+    """The polygon method of `_distribute` on a few poses, pose by pose in plain floats.
+
+    The same steps (LAPACK's QR, t_p and the closed form through R^T, the polygon's centroid,
+    the bound check, the clipped closed form where it fails), without the hundred numpy calls
+    on arrays of a few numbers that cost more than the arithmetic. None where a pose needs the
+    vectorised path: W rank-deficient, a fixed or two parallel null-space rows.
+    """
+    n, m = Wb.shape[1:]
+    qr = _factor(Wb)
+    if qr.Q is None or not qr.rank_ok.all():
+        return None
+    rows = zip(*(a.tolist() for a in (qr.Q, qr.R, Wb, fb, lob, upb)), strict=True)
+    out: dict[str, list] = {k: [] for k in ("t", "status", "tp", "N", "lam", "area", "cable")}
+    out["value"], out["bound"] = [], []
+    for Q, R, W, f, lo, up in rows:
+        mid = [0.5 * (a + b) for a, b in zip(lo, up, strict=True)]
+        tol = BOUND_RTOL * max(max(map(abs, lo)), max(map(abs, up)))
+        r_mid = [fi - _dot(Wi, mid) for fi, Wi in zip(f, W, strict=True)]
+        Rt = list(zip(*R, strict=True))
+        y_p, y_c = _solve_lower(Rt, f), _solve_lower(Rt, r_mid)
+        tp, closed, N = [], [], []
+        for Qj, c in zip(Q, mid, strict=True):
+            tp.append(_dot(Qj, y_p))  # (the first n columns of Q)
+            closed.append(c + _dot(Qj, y_c))
+            N.append(Qj[n:])
+        poly = _polygon_one(N, _minus(lo, tp), _minus(up, tp), tol)
+        if poly is None:
+            return None
+        feas, (l0, l1), area = poly
+        t = [a + (Nj[0] * l0 + Nj[1] * l1) for a, Nj in zip(tp, N, strict=True)]
+        status = 0 if feas else _INFEASIBLE
+        cable, value, bound = -1, 0.0, 0.0
+        if feas:  # landing outside the bounds by more than tol is a failure
+            viol = [max(a - x, x - b) for a, x, b in zip(lo, t, up, strict=True)]
+            worst = max(range(m), key=viol.__getitem__)
+            if not viol[worst] <= tol:
+                status, cable, value = _BOUND_VIOLATED, worst, t[worst]
+                bound = lo[worst] if value < lo[worst] else up[worst]
+        if status:
+            t = [min(max(x, a), b) for x, a, b in zip(closed, lo, up, strict=True)]
+        moved = _minus(t, tp)
+        lam = [_dot([Nj[i] for Nj in N], moved) for i in range(2)]
+        for key, v in zip(out, (t, status, tp, N, lam, area, cable, value, bound), strict=True):
+            out[key].append(v)
+    return DistributionResult(
+        tensions=np.array(out["t"]).reshape(*batch, m),
+        success=(np.array(out["status"]) == 0).reshape(batch),
+        status=np.array(out["status"], dtype=np.int8).reshape(batch),
+        method="polygon",
+        t_p=np.array(out["tp"]).reshape(*batch, m),
+        N=np.array(out["N"]).reshape(*batch, m, 2),
+        lam=np.array(out["lam"]).reshape(*batch, 2),
+        area=np.array(out["area"]).reshape(batch),
+        _cable=np.array(out["cable"], dtype=np.intp).reshape(batch),
+        _value=np.array(out["value"]).reshape(batch),
+        _bound=np.array(out["bound"]).reshape(batch),
+        _flag=np.zeros(batch, dtype=np.intp),
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -375,11 +456,12 @@ def _polygon(
 ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
     """:func:`_polygon_block` over sub-blocks of ``_POLY_CHUNK`` poses."""
     B = N.shape[-1]
-    if B == 1:
-        one = _polygon_one(N[:, :, 0].tolist(), b_lo[:, 0].tolist(), b_up[:, 0].tolist(), tol[0])
-        if one is not None:
-            feas1, lam1, area1 = one
-            return np.array([feas1]), np.array(lam1)[:, None], np.array([area1])
+    if B <= _FLOAT_POSES:
+        rows, lows, ups, tols = N.transpose(2, 0, 1).tolist(), b_lo.T.tolist(), b_up.T.tolist(), tol
+        poses = [_polygon_one(*args) for args in zip(rows, lows, ups, tols.tolist(), strict=True)]
+        if all(p is not None for p in poses):
+            feas_l, lam_l, area_l = zip(*poses, strict=True)
+            return np.array(feas_l), np.array(lam_l).T, np.array(area_l)
     if B <= _POLY_CHUNK:
         return _polygon_block(N, b_lo, b_up, tol)
     feas = np.empty(B, dtype=bool)
@@ -1130,6 +1212,10 @@ def _distribute(
     method with m = n + 2), so they skip the checks. ``batch`` is the shape of the result.
     """
     size, n, m = Wb.shape
+    if method == "polygon" and size <= _FLOAT_POSES:
+        floats = _polygon_floats(Wb, fb, lob, upb, batch)
+        if floats is not None:
+            return floats
     k = m - n
     out_t = np.zeros((size, m))
     out_status = np.zeros(size, dtype=np.int8)
