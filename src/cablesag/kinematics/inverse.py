@@ -184,33 +184,65 @@ def _feeding_analysis(model: str, analysis: str) -> str:
     return analysis
 
 
-def _model_result(
-    robot: Any,
-    name: str,
-    g: Any,
-    flat: dict[str, Any],
-    statics: StaticsResult,
-    shape: tuple[int, ...],
-) -> InverseKinematicsResult:
-    """Apply one cable model's inverse to the H of a flat statics result."""
-    x_b, z_b, H = g.x_b, g.z_b, flat["H"]
-    ok = np.asarray(flat["feasible"], dtype=bool)
-    n, m = H.shape
-    converged = np.ones(n, dtype=bool)
-    model = cables.model(name)
+@dataclass(frozen=True, eq=False)
+class _Feed:
+    """What every model fed by one static analysis shares: the forces of its feasible poses
+    as the models' kernels take them, and nu (the same H and span for every model)."""
 
-    def inverse(x_b: FloatArray, z_b: FloatArray, H: FloatArray) -> cables.InverseResult:
+    robot: Any
+    flat: dict[str, Any]
+    statics: StaticsResult
+    shape: tuple[int, ...]  # batch shape of the poses
+    ok: np.ndarray  # (n,) the poses the models solve
+    everywhere: bool  # ok at every pose
+    args: tuple[FloatArray, ...]  # x_b, z_b, H, EA, w of the poses solved, one shape
+    checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
+    nu: FloatArray  # (..., m)
+    nu_max: FloatArray  # (...)
+
+    @classmethod
+    def of(cls, robot: Any, g: Any, flat: dict[str, Any], statics: StaticsResult) -> _Feed:
+        shape = statics.feasible.shape
+        x_b, z_b, H = g.x_b, g.z_b, flat["H"]
+        ok = np.asarray(flat["feasible"], dtype=bool)
+        everywhere = bool(ok.all())
+        if not everywhere:
+            x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
         # The analyses give finite spans and forces, and the robot's EA and w are checked;
-        # only x_b > 0 and H > 0 are left to the model's checks (and its error if not).
-        if not (np.all(x_b > 0) and np.all(H > 0)):
-            return model.inverse(x_b, z_b, H, EA=robot.EA, w=robot.w)
-        shape = H.shape
-        return model._inverse(
-            x_b, z_b, H, np.broadcast_to(robot.EA, shape), np.broadcast_to(robot.w, shape)
+        # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
+        checked = bool(np.all(x_b > 0) and np.all(H > 0))
+        EA, w = (np.broadcast_to(a, H.shape) for a in (robot.EA, robot.w))
+        nu = robot.w * g.x_b / flat["H"]
+        m = nu.shape[-1]
+        return cls(
+            robot=robot,
+            flat=flat,
+            statics=statics,
+            shape=shape,
+            ok=ok,
+            everywhere=everywhere,
+            args=(x_b, z_b, H, EA, w),
+            checked=checked,
+            nu=nu.reshape(*shape, m),
+            nu_max=nu.max(axis=1).reshape(shape),
         )
 
-    if ok.all():
-        r = inverse(x_b, z_b, H)
+    def inverse(self, name: str) -> cables.InverseResult:
+        """The model's inverse at the poses solved."""
+        model = cables.model(name)
+        if self.checked:
+            return model._inverse(*self.args)
+        x_b, z_b, H, _, _ = self.args
+        return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
+
+
+def _model_result(name: str, feed: _Feed) -> InverseKinematicsResult:
+    """Apply one cable model's inverse to the H of a flat statics result."""
+    statics, shape = feed.statics, feed.shape
+    n, m = feed.flat["H"].shape
+    converged = None
+    if feed.everywhere:
+        r = feed.inverse(name)
         L0, V, tA, tB = (
             np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
         )
@@ -219,13 +251,15 @@ def _model_result(
             converged = np.asarray(conv.all(axis=-1), dtype=bool)
     else:
         L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
+        converged = np.ones(n, dtype=bool)
+        ok = feed.ok
         if ok.any():
-            r = inverse(x_b[ok], z_b[ok], H[ok])
+            r = feed.inverse(name)
             L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
             converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
     feasible = statics.feasible
     reason = statics.reason
-    if not converged.all():
+    if converged is not None and not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged
         L0, V, tA, tB = (np.array(a) for a in (L0, V, tA, tB))
@@ -235,26 +269,20 @@ def _model_result(
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
         text[bad] = f"the {name} inverse did not converge"
         reason = text.astype(str).reshape(shape)
-    nu = robot.w * x_b / H
-    eta = np.maximum(tA, tB) / robot.EA
-    nu_max = nu.max(axis=1)
-    eta_max = eta.max(axis=1)
-
-    def per_cable(a: np.ndarray) -> np.ndarray:
-        return a.reshape(*shape, m)
-
+    eta = np.maximum(tA, tB) / feed.robot.EA
+    per_cable = (*shape, m)
     return InverseKinematicsResult(
         model=name,
-        analysis=flat["analysis"],
-        L0=per_cable(L0),
+        analysis=feed.flat["analysis"],
+        L0=L0.reshape(per_cable),
         H=statics.H,
-        V=per_cable(V),
-        tension_A=per_cable(tA),
-        tension_B=per_cable(tB),
-        nu=per_cable(nu),
-        eta=per_cable(eta),
-        nu_max=nu_max.reshape(shape),
-        eta_max=eta_max.reshape(shape),
+        V=V.reshape(per_cable),
+        tension_A=tA.reshape(per_cable),
+        tension_B=tB.reshape(per_cable),
+        nu=feed.nu,
+        eta=eta.reshape(per_cable),
+        nu_max=feed.nu_max,
+        eta_max=eta.max(axis=1).reshape(shape),
         feasible=feasible,
         reason=reason,
         statics=statics,
@@ -372,11 +400,8 @@ def inverse_kinematics(
     feeds = {name: _feeding_analysis(name, analysis) for name in wanted}
     needed = tuple(a for a in _analysis.ANALYSES if a in feeds.values())
     flats = _analysis._solve(robot, poses, needed, method, bounds)
-    finished = {a: _analysis._finish(poses, flat) for a, flat in flats.items()}
-    results = {
-        name: _model_result(robot, name, g, flats[feeds[name]], finished[feeds[name]], poses.shape)
-        for name in wanted
-    }
+    fed = {a: _Feed.of(robot, g, flat, _analysis._finish(poses, flat)) for a, flat in flats.items()}
+    results = {name: _model_result(name, fed[feeds[name]]) for name in wanted}
     _warn(results, nu_warn, eta_warn)
     if model == "all":
         return InverseKinematicsSet(results)
