@@ -268,18 +268,27 @@ def _factor(W: FloatArray) -> _QR:
     B, n, m = W.shape
     if B >= _SMALL:
         return _qr(W.transpose(2, 1, 0).copy())
-    from scipy.linalg import lapack
-
     Q = np.empty((B, m, m))
     R = np.empty((B, n, n))
-    pad = np.zeros((m, m - n))
     for j in range(B):
-        qr, tau, _, _ = lapack.dgeqrf(W[j].T)
-        Q[j], _, _ = lapack.dorgqr(np.hstack([qr, pad]), tau)
+        Q[j], qr = _lapack_qr(W[j])
         R[j] = qr[:n]  # only the upper triangle is ever read
     diag = np.abs(np.diagonal(R, axis1=1, axis2=2))
     rank_ok = np.all(diag > RANK_RTOL * np.sqrt(np.einsum("bnm,bnm->bn", W, W)), axis=1)
     return _QR(R=R, rank_ok=rank_ok, Q=Q)
+
+
+def _lapack_qr(W: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """W^T = Q R for one W (n, m) by LAPACK: Q (m, m) and R (m, n) in the upper triangle of
+    its first n rows (the reflectors below it)."""
+    from scipy.linalg import lapack
+
+    n, m = W.shape
+    qr, tau, _, _ = lapack.dgeqrf(W.T)
+    full = np.zeros((m, m))
+    full[:, :n] = qr
+    Q, _, _ = lapack.dorgqr(full, tau)
+    return Q, qr
 
 
 def _qr(Wt: FloatArray) -> _QR:
@@ -382,13 +391,15 @@ def _polygon_floats(
     vectorised path: W rank-deficient, a fixed or two parallel null-space rows.
     """
     n, m = Wb.shape[1:]
-    qr = _factor(Wb)
-    if qr.Q is None or not qr.rank_ok.all():
-        return None
-    rows = zip(*(a.tolist() for a in (qr.Q, qr.R, Wb, fb, lob, upb)), strict=True)
-    out: dict[str, list] = {k: [] for k in ("t", "status", "tp", "N", "lam", "area", "cable")}
-    out["value"], out["bound"] = [], []
-    for Q, R, W, f, lo, up in rows:
+    rows = zip(Wb, *(a.tolist() for a in (Wb, fb, lob, upb)), strict=True)
+    reals: list[list[float]] = []  # per pose: t, t_p, N, lam, area, value, bound
+    codes: list[tuple[int, int]] = []  # per pose: status, cable
+    for Wj, W, f, lo, up in rows:
+        Qa, qr = _lapack_qr(Wj)
+        Q, R = Qa.tolist(), qr[:n].tolist()
+        # rank n: as in _factor, every |R_ii| above RANK_RTOL times the norm of row i of W
+        if not all(abs(R[i][i]) > RANK_RTOL * math.sqrt(_dot(Wi, Wi)) for i, Wi in enumerate(W)):
+            return None
         mid = [0.5 * (a + b) for a, b in zip(lo, up, strict=True)]
         tol = BOUND_RTOL * max(max(map(abs, lo)), max(map(abs, up)))
         r_mid = [fi - _dot(Wi, mid) for fi, Wi in zip(f, W, strict=True)]
@@ -416,20 +427,24 @@ def _polygon_floats(
             t = [min(max(x, a), b) for x, a, b in zip(closed, lo, up, strict=True)]
         moved = _minus(t, tp)
         lam = [_dot([Nj[i] for Nj in N], moved) for i in range(2)]
-        for key, v in zip(out, (t, status, tp, N, lam, area, cable, value, bound), strict=True):
-            out[key].append(v)
+        reals.append([*t, *tp, *(x for Nj in N for x in Nj), *lam, area, value, bound])
+        codes.append((status, cable))
+    # one array per type, viewed as the fields
+    flat = np.array(reals)
+    status_a, cable_a = np.array(codes, dtype=np.intp).T
+    t_a, tp_a, N_a, rest = flat[:, :m], flat[:, m : 2 * m], flat[:, 2 * m : 4 * m], flat[:, 4 * m :]
     return DistributionResult(
-        tensions=np.array(out["t"]).reshape(*batch, m),
-        success=(np.array(out["status"]) == 0).reshape(batch),
-        status=np.array(out["status"], dtype=np.int8).reshape(batch),
+        tensions=t_a.reshape(*batch, m),
+        success=(status_a == 0).reshape(batch),
+        status=status_a.astype(np.int8).reshape(batch),
         method="polygon",
-        t_p=np.array(out["tp"]).reshape(*batch, m),
-        N=np.array(out["N"]).reshape(*batch, m, 2),
-        lam=np.array(out["lam"]).reshape(*batch, 2),
-        area=np.array(out["area"]).reshape(batch),
-        _cable=np.array(out["cable"], dtype=np.intp).reshape(batch),
-        _value=np.array(out["value"]).reshape(batch),
-        _bound=np.array(out["bound"]).reshape(batch),
+        t_p=tp_a.reshape(*batch, m),
+        N=N_a.reshape(*batch, m, 2),
+        lam=rest[:, :2].reshape(*batch, 2),
+        area=rest[:, 2].reshape(batch),
+        _cable=cable_a.reshape(batch),
+        _value=rest[:, 3].reshape(batch),
+        _bound=rest[:, 4].reshape(batch),
         _flag=np.zeros(batch, dtype=np.intp),
     )
 
@@ -571,24 +586,19 @@ def _polygon_one(
         lo.append(bl * inv)
     half = [0.5 * (a - b) for a, b in zip(up, lo, strict=True)]
     mid = [0.5 * (a + b) for a, b in zip(up, lo, strict=True)]
-    limit = 1.0 / _PARALLEL_RTOL
-    slabs = list(enumerate(zip(ux, uy, half, mid, strict=True)))
+    # Every row pair the block calls parallel (|1/c| >= 1/_PARALLEL_RTOL), and a hair more.
+    near = _PARALLEL_RTOL * (1.0 + 1e-9)
+    slabs = list(zip(ux, uy, half, mid, strict=True))
     edges = []  # (cable, offset, sign of the outward normal, end points) of each boundary line
     for i, (uxi, uyi, q_u, q_l) in enumerate(zip(ux, uy, up, lo, strict=True)):
-        dx, dy = -uyi, uxi  # direction of line i
         lo_u = lo_l = -math.inf  # [upper line, lower line]
         hi_u = hi_l = math.inf
-        for k, (uxk, uyk, half_k, mid_k) in slabs:
-            if k == i:
-                continue
-            c = uxk * dx + uyk * dy
-            if c == 0.0:
+        for uxk, uyk, half_k, mid_k in slabs[:i] + slabs[i + 1 :]:
+            c = uyk * uxi - uxk * uyi  # u_k . d_i, d_i = (-uy_i, ux_i) the direction of line i
+            if -near <= c <= near:
                 return None
             inv_c = 1.0 / c
-            reach = abs(inv_c)
-            if reach >= limit:
-                return None
-            reach *= half_k
+            reach = abs(inv_c) * half_k
             g_c = (uxk * uxi + uyk * uyi) * inv_c
             start = mid_k * inv_c - reach
             reach *= 2.0
