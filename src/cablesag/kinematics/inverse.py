@@ -210,8 +210,8 @@ class _Feed:
             x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
         # The analyses give finite spans and forces, and the robot's EA and w are checked;
         # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
-        checked = bool(np.all(x_b > 0) and np.all(H > 0))
-        EA, w = (np.broadcast_to(a, H.shape) for a in (robot.EA, robot.w))
+        checked = bool((x_b > 0).all() and (H > 0).all())
+        EA, w = (_analysis._expand(a, H.shape) for a in (robot.EA, robot.w))
         nu = robot.w * g.x_b / flat["H"]
         m = nu.shape[-1]
         return cls(

@@ -437,6 +437,14 @@ def simplified_system(
     """
     if W is None:
         W = wrench_matrix(geometry)
+    W_s, f_s, _, _ = _simplified_parts(robot, geometry, w_ext, W)
+    return W_s, f_s
+
+
+def _simplified_parts(
+    robot: Any, geometry: Any, w_ext: ArrayLike, W: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """`simplified_system`, and the spans with vertical ones at 1 m and w L / 2 it made."""
     x_b, L, Rb = geometry.x_b, geometry.L, geometry.Rb
     safe_x = np.where(x_b < X_B_MIN, 1.0, x_b)
     W_s = W * (L / safe_x)[..., None, :]
@@ -445,16 +453,14 @@ def simplified_system(
     carried[..., 2] = half.sum(axis=-1)
     carried[..., 3] = (half * Rb[..., 1]).sum(axis=-1)  # Rb x e_z = (Rb_y, -Rb_x, 0)
     carried[..., 4] = -(half * Rb[..., 0]).sum(axis=-1)
-    return W_s, carried - np.asarray(w_ext, dtype=np.float64)
+    return W_s, carried - np.asarray(w_ext, dtype=np.float64), safe_x, half
 
 
 def _simplified_system(robot: Any, poses: _Poses, bounds: str) -> tuple[_System, dict[str, Any]]:
     g = poses.geometry
-    x_b, z_b = g.x_b, g.z_b
-    vertical = (x_b < X_B_MIN).any(axis=1)
-    A, rhs = simplified_system(robot, g, poses.w_ext, W=poses.W)
-    half = 0.5 * robot.w * g.L
-    slope = z_b / np.where(x_b < X_B_MIN, 1.0, x_b)
+    A, rhs, safe_x, half = _simplified_parts(robot, g, poses.w_ext, poses.W)
+    vertical = (g.x_b < X_B_MIN).any(axis=1)
+    slope = g.z_b / safe_x
     if bounds == "H":
         lower, upper = robot.tension_min, robot.tension_max
     else:
@@ -467,14 +473,15 @@ def _simplified_system(robot: Any, poses: _Poses, bounds: str) -> tuple[_System,
 def _simplified(robot: Any, bounds: str, res: _Solved, extra: dict[str, Any]) -> dict[str, Any]:
     vertical, slope, half = extra["vertical"], extra["slope"], extra["half"]
     n = slope.shape[0]
-    ok = res.success & ~vertical
-    H = np.where(ok[:, None], res.tensions, np.nan)
+    any_vertical = bool(vertical.any())
+    ok = res.success & ~vertical if any_vertical else res.success
+    H = res.tensions if ok.all() else np.where(ok[:, None], res.tensions, np.nan)
     V = H * slope + half
     tension_B = np.hypot(H, V)
     tension_A = np.hypot(H, V - 2.0 * half)
     status = np.where(ok, STATUS_OK, STATUS_DISTRIBUTION_FAILED)
     reason = _reasons(n, res, res.success, "simplified tension distribution failed")
-    if vertical.any():
+    if any_vertical:
         status[vertical] = STATUS_VERTICAL_CABLE
         reason[vertical] = (
             "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
