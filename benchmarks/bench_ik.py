@@ -10,8 +10,9 @@ What is timed, on the same random poses in the same run:
   assembled in numpy and the bounded least-distance QP ``min |H - H_mid|^2, A H = b,
   H_min <= H <= H_max`` solved by ``scipy.optimize.minimize(method="SLSQP")``, or a feasible
   point by ``scipy.optimize.linprog`` (HiGHS);
-- full inverse kinematics for one pose and for N poses, for the default model (hefty-r2) and
-  for every model at once;
+- full inverse kinematics for one pose (the median time of repeated calls, over several poses)
+  and for N poses, for the default model (hefty-r2) and for every model at once (``--ik-only``:
+  just these, without the baselines);
 - the baseline IK per pose: the SLSQP distribution, then hefty-r2's eq. 31 (order 2) in numpy
   and the elastic catenary's L0 by ``scipy.optimize.fsolve`` on Irvine's equations per cable.
 
@@ -45,6 +46,19 @@ def best_of(fn: Callable[[], object], repeat: int) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return float(best)
+
+
+def median_of(fn: Callable[[], object], repeat: int, warmup: int = 20) -> float:
+    """Median wall time of ``repeat`` calls after ``warmup`` ones [s]: what one call costs a
+    user who calls it again and again (the best of them hides the machine's jitter)."""
+    for _ in range(warmup):
+        fn()
+    times = np.empty(repeat)
+    for i in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times[i] = time.perf_counter() - t0
+    return float(np.median(times))
 
 
 # --------------------------------------------------------------------------------------------
@@ -141,6 +155,33 @@ def baseline_ik(robot, com):
 # --------------------------------------------------------------------------------------------
 
 
+def time_ik(robot, coms, args) -> dict[str, float]:
+    """cablesag's IK (simplified analysis, polygon): one pose (the median over the first
+    ``--one-pose-poses`` poses of each pose's median time) and the batch, hefty-r2 and all."""
+
+    def one_pose(model: str, repeat: int) -> float:
+        return float(
+            np.median(
+                [
+                    median_of(
+                        lambda c=c: inverse_kinematics(robot, com=c, mass=MASS, model=model),
+                        repeat,
+                    )
+                    for c in coms[: args.one_pose_poses]
+                ]
+            )
+        )
+
+    return {
+        "one": one_pose("hefty-r2", 200),
+        "one_all": one_pose("all", 100),
+        "batch": best_of(lambda: inverse_kinematics(robot, com=coms, mass=MASS), args.repeat),
+        "batch_all": best_of(
+            lambda: inverse_kinematics(robot, com=coms, mass=MASS, model="all"), args.repeat
+        ),
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=10_000, help="batch size (default 1e4)")
@@ -149,6 +190,12 @@ def main() -> None:
     )
     parser.add_argument("--repeat", type=int, default=5, help="best of this many runs")
     parser.add_argument("--seed", type=int, default=2013)
+    parser.add_argument(
+        "--one-pose-poses", type=int, default=10, help="poses timed one at a time (median)"
+    )
+    parser.add_argument(
+        "--ik-only", action="store_true", help="only cablesag's inverse kinematics, no baselines"
+    )
     args = parser.parse_args()
     warnings.simplefilter("ignore", CableModelValidityWarning)
 
@@ -160,6 +207,15 @@ def main() -> None:
         f"CoGiRo, {args.poses} random poses (centre of mass in [-4, 4] x [-3, 3] x "
         f"[0.3, 2.5] m, orientation 0, {MASS:g} kg); baselines on the first {nb}"
     )
+    if args.ik_only:
+        times = time_ik(robot, coms, args)
+        print(
+            f"IK one pose (median), hefty-r2: {1e3 * times['one']:.3f} ms; all models: "
+            f"{1e3 * times['one_all']:.3f} ms\nIK batch of {args.poses}: "
+            f"{args.poses / times['batch']:.4g} poses/s (hefty-r2), "
+            f"{args.poses / times['batch_all']:.4g} poses/s (all models)"
+        )
+        return
     rows: list[tuple[str, float, float, float | None]] = []
 
     def record(label, seconds, poses, base_rate=None):
@@ -195,18 +251,12 @@ def main() -> None:
     agree_feasible = np.mean(ours_qp.feasible == np.array([ok for _, ok in lp]))
 
     # --- inverse kinematics
-    t1 = best_of(lambda: inverse_kinematics(robot, com=one, mass=MASS), 50 * args.repeat)
-    t1_all = best_of(
-        lambda: inverse_kinematics(robot, com=one, mass=MASS, model="all"), 50 * args.repeat
-    )
+    ik_times = time_ik(robot, coms, args)
+    t1, t1_all, tn, tn_all = (ik_times[k] for k in ("one", "one_all", "batch", "batch_all"))
     t1_base = best_of(lambda: baseline_ik(robot, one), args.repeat)
-    record("IK, 1 pose, hefty-r2", t1, 1, 1 / t1_base)
-    record("IK, 1 pose, all models", t1_all, 1, 1 / t1_base)
+    record("IK, 1 pose, hefty-r2 (median)", t1, 1, 1 / t1_base)
+    record("IK, 1 pose, all models (median)", t1_all, 1, 1 / t1_base)
     record("  baseline IK, 1 pose (SLSQP + eq. 31 + fsolve)", t1_base, 1)
-    tn = best_of(lambda: inverse_kinematics(robot, com=coms, mass=MASS), args.repeat)
-    tn_all = best_of(
-        lambda: inverse_kinematics(robot, com=coms, mass=MASS, model="all"), args.repeat
-    )
     t0 = time.perf_counter()
     base_ik = [baseline_ik(robot, c) for c in coms[:nb]]
     tn_base = time.perf_counter() - t0
