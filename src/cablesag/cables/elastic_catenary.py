@@ -278,24 +278,11 @@ class ElasticCatenary(CableModel):
     def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
         shape = x_b.shape
         x_b, z_b, H, EA, w = (a.reshape(-1) for a in (x_b, z_b, H, EA, w))
-        n = x_b.size
-        L0 = np.zeros(n)
-        V = np.zeros(n)
-        iters = np.zeros(n, dtype=np.int64)
-        ok = np.ones(n, dtype=bool)
         light = w == 0.0
-        if light.any():
-            chord = np.hypot(x_b[light], z_b[light])
-            T = H[light] * chord / x_b[light]
-            L0[light] = chord / (1.0 + T / EA[light])
-            V[light] = H[light] * z_b[light] / x_b[light]
-        TA = np.hypot(H, V - w * L0)
-        TB = np.hypot(H, V)
-        idx = np.flatnonzero(~light)
-        if idx.size:
-            l0, v, it, conv, ta, tb = _inverse_newton(x_b[idx], z_b[idx], H[idx], EA[idx], w[idx])
-            L0[idx], V[idx], iters[idx], ok[idx] = l0, v, it, conv
-            TA[idx], TB[idx] = ta, tb
+        if np.count_nonzero(light) == 0:  # every cable heavy: no indexing (a few pay per call)
+            L0, V, iters, ok, TA, TB = _inverse_newton(x_b, z_b, H, EA, w)
+        else:
+            L0, V, iters, ok, TA, TB = _inverse_mixed(x_b, z_b, H, EA, w, light)
 
         def out(a):
             return a.reshape(shape)
@@ -333,6 +320,28 @@ class ElasticCatenary(CableModel):
         xs = np.where(s > 0, ev.x, 0.0)
         zs = np.where(s > 0, ev.z, 0.0)
         return np.maximum(z_b / x_b * xs - zs, 0.0)
+
+
+def _inverse_mixed(x_b, z_b, H, EA, w, light):
+    """`ElasticCatenary._inverse` on flat arrays with weightless cables (straight, eq. 32)."""
+    n = x_b.size
+    L0 = np.zeros(n)
+    V = np.zeros(n)
+    iters = np.zeros(n, dtype=np.int64)
+    ok = np.ones(n, dtype=bool)
+    if np.count_nonzero(light):
+        chord = np.hypot(x_b[light], z_b[light])
+        T = H[light] * chord / x_b[light]
+        L0[light] = chord / (1.0 + T / EA[light])
+        V[light] = H[light] * z_b[light] / x_b[light]
+    TA = np.hypot(H, V - w * L0)
+    TB = np.hypot(H, V)
+    idx = np.flatnonzero(~light)
+    if idx.size:
+        l0, v, it, conv, ta, tb = _inverse_newton(x_b[idx], z_b[idx], H[idx], EA[idx], w[idx])
+        L0[idx], V[idx], iters[idx], ok[idx] = l0, v, it, conv
+        TA[idx], TB[idx] = ta, tb
+    return L0, V, iters, ok, TA, TB
 
 
 def _forward_kernel(x_b, z_b, L0, EA, w, H0=None, V0=None, *, tol=1e-10, max_iter=50):
@@ -516,10 +525,14 @@ def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):
     iters = np.zeros(n, dtype=np.int64)
     ok = np.zeros(n, dtype=bool)
     act = np.arange(n)
+    full = True  # act is every element, in order: no gathers and scatters while it is
     for _ in range(max_iter):
         if act.size == 0:
             break
-        ca, da, ha, ea, qa = c[act], delta[act], h[act], e[act], q[act]
+        if full:
+            ca, da, ha, ea, qa = c, delta, h, e, q
+        else:
+            ca, da, ha, ea, qa = c[act], delta[act], h[act], e[act], q[act]
         hd = ha * da
         S = da * shc(hd)
         C = np.cosh(hd)
@@ -527,7 +540,7 @@ def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):
         g = 1.0 + ea * chc * C
         f1 = da + ea * chc * S - 1.0
         f2 = S * shc_ * g - qa
-        iters[act] += 1
+        iters[act] += 1  # (all of it when full)
         j11 = ea * shc_ * S  # d f1 / dc
         j12 = g  # d f1 / d delta
         j21 = S * (chc + ea * C * np.cosh(2.0 * ca))
@@ -542,10 +555,19 @@ def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):
         small_step = (np.abs(dc) <= 1e-12 * np.maximum(1.0, np.abs(ca))) & (np.abs(dd) <= 1e-12)
         done = at_rounding | small_step
         upd = ~at_rounding & np.isfinite(dc) & np.isfinite(dd)
-        c[act[upd]] = ca[upd] + (damp * dc)[upd]
-        delta[act[upd]] = da[upd] + (damp * dd)[upd]
-        ok[act[done]] = True
-        act = act[~done & upd]
+        keep = ~done & upd
+        if full:  # (ca and da are c and delta: the right-hand sides are made first)
+            np.copyto(c, ca + damp * dc, where=upd)
+            np.copyto(delta, da + damp * dd, where=upd)
+            ok |= done
+            if np.count_nonzero(keep) == n:
+                continue
+            full = False
+        else:
+            c[act[upd]] = ca[upd] + (damp * dc)[upd]
+            delta[act[upd]] = da[upd] + (damp * dd)[upd]
+            ok[act[done]] = True
+        act = act[keep]
     hd = h * delta
     S = delta * shc(hd)
     L0 = x_b * np.cosh(c) * S
