@@ -291,10 +291,11 @@ def _model_result(name: str, feed: _Feed) -> InverseKinematicsResult:
 
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
     """One CableModelValidityWarning naming the models and how far they went."""
-    if not any(
-        (r.nu_max > nu_warn).any() or (r.eta_max > eta_warn).any() for r in results.values()
-    ):
-        return  # NaN (infeasible poses) compares False
+    # One comparison over every model's maxima (NaN, at infeasible poses, compares False).
+    maxima = [(r.nu_max.reshape(-1), r.eta_max.reshape(-1)) for r in results.values()]
+    nu_all, eta_all = (np.concatenate(a) for a in zip(*maxima, strict=True))
+    if not ((nu_all > nu_warn).any() or (eta_all > eta_warn).any()):
+        return
     parts = []
     for label, field, limit in (("nu_max", "nu_max", nu_warn), ("eta_max", "eta_max", eta_warn)):
         # Models that share the analysis share the value: list them together.
