@@ -400,16 +400,11 @@ def _polygon_floats(
         # rank n: as in _factor, every |R_ii| above RANK_RTOL times the norm of row i of W
         if not all(abs(R[i][i]) > RANK_RTOL * math.sqrt(_dot(Wi, Wi)) for i, Wi in enumerate(W)):
             return None
-        mid = [0.5 * (a + b) for a, b in zip(lo, up, strict=True)]
         tol = BOUND_RTOL * max(max(map(abs, lo)), max(map(abs, up)))
-        r_mid = [fi - _dot(Wi, mid) for fi, Wi in zip(f, W, strict=True)]
         Rt = list(zip(*R, strict=True))
-        y_p, y_c = _solve_lower(Rt, f), _solve_lower(Rt, r_mid)
-        tp, closed, N = [], [], []
-        for Qj, c in zip(Q, mid, strict=True):
-            tp.append(_dot(Qj, y_p))  # (the first n columns of Q)
-            closed.append(c + _dot(Qj, y_c))
-            N.append(Qj[n:])
+        y_p = _solve_lower(Rt, f)
+        tp = [_dot(Qj, y_p) for Qj in Q]  # (the first n columns of Q)
+        N = [Qj[n:] for Qj in Q]
         poly = _polygon_one(N, _minus(lo, tp), _minus(up, tp), tol)
         if poly is None:
             return None
@@ -423,7 +418,10 @@ def _polygon_floats(
             if not viol[worst] <= tol:
                 status, cable, value = _BOUND_VIOLATED, worst, t[worst]
                 bound = lo[worst] if value < lo[worst] else up[worst]
-        if status:
+        if status:  # the closed form, clipped into the bounds
+            mid = [0.5 * (a + b) for a, b in zip(lo, up, strict=True)]
+            y_c = _solve_lower(Rt, [fi - _dot(Wi, mid) for fi, Wi in zip(f, W, strict=True)])
+            closed = [c + _dot(Qj, y_c) for Qj, c in zip(Q, mid, strict=True)]
             t = [min(max(x, a), b) for x, a, b in zip(closed, lo, up, strict=True)]
         moved = _minus(t, tp)
         lam = [_dot([Nj[i] for Nj in N], moved) for i in range(2)]
