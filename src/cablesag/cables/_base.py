@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -320,6 +321,14 @@ def shc(t: FloatArray) -> FloatArray:
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         direct = np.sinh(t) / np.where(small, 1.0, t)
     return np.where(small, 1.0 + t2 / 6.0 * (1.0 + t2 / 20.0 * (1.0 + t2 / 42.0)), direct)
+
+
+def _shc_float(t: float) -> float:
+    """`shc` on one float (for plain-float kernels on a few cables)."""
+    if abs(t) < 1e-3:
+        t2 = t * t
+        return 1.0 + t2 / 6.0 * (1.0 + t2 / 20.0 * (1.0 + t2 / 42.0))
+    return math.sinh(t) / t
 
 
 def dshc(t: FloatArray) -> FloatArray:

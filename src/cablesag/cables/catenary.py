@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -13,6 +14,7 @@ from cablesag.cables._base import (
     CableModel,
     ForwardResult,
     InverseResult,
+    _shc_float,
     dshc,
     shc,
     solve_shc,
@@ -31,6 +33,33 @@ def catenary_shape(x_b, z_b, H, w):
     h = w * x_b / (2.0 * H)
     m = np.arcsinh(z_b / (x_b * shc(h)))
     return h, m
+
+
+_FLOATS = 16  # up to this many cables of one shape, the inverse runs in plain floats
+
+
+def _catenary_floats(x_b, z_b, H, w):
+    """`Catenary._inverse`'s L0, V, tension_A, tension_B cable by cable in plain floats, the
+    same formulas (a numpy call on a few numbers costs more than its arithmetic). None where
+    the shapes differ or a float operation overflows (the array version then)."""
+    shape = x_b.shape
+    if not (z_b.shape == H.shape == w.shape == shape):
+        return None
+    n = x_b.size
+    L0, V, TA, TB = (np.empty(n) for _ in range(4))
+    rows = (a.reshape(-1).tolist() for a in (x_b, z_b, H, w))
+    try:
+        for i, (xb, zb, Hi, wi) in enumerate(zip(*rows, strict=True)):
+            h = wi * xb / (2.0 * Hi)
+            s1 = _shc_float(h)
+            m = math.asinh(zb / (xb * s1))
+            L0[i] = xb * math.cosh(m) * s1
+            V[i] = Hi * math.sinh(m + h)
+            TA[i] = Hi * math.cosh(m - h)
+            TB[i] = Hi * math.cosh(m + h)
+    except (OverflowError, ZeroDivisionError, ValueError):
+        return None
+    return tuple(a.reshape(shape) for a in (L0, V, TA, TB))
 
 
 def span_ratio_m1(x_b, z_b, L0):
@@ -82,14 +111,17 @@ class Catenary(CableModel):
     name: ClassVar[str] = "catenary"
 
     def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
-        h, m = catenary_shape(x_b, z_b, H, w)
-        L0 = x_b * np.cosh(m) * shc(h)
+        out = _catenary_floats(x_b, z_b, H, w) if x_b.size <= _FLOATS else None
+        if out is None:
+            h, m = catenary_shape(x_b, z_b, H, w)
+            L0 = x_b * np.cosh(m) * shc(h)
+            out = L0, H * np.sinh(m + h), H * np.cosh(m - h), H * np.cosh(m + h)
         return InverseResult(
-            L0=L0,
-            V=H * np.sinh(m + h),
+            L0=out[0],
+            V=out[1],
             H=H,
-            tension_A=H * np.cosh(m - h),
-            tension_B=H * np.cosh(m + h),
+            tension_A=out[2],
+            tension_B=out[3],
             converged=np.ones(x_b.shape, dtype=bool),
             iterations=np.zeros(x_b.shape, dtype=np.int64),
         )

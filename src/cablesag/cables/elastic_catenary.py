@@ -6,6 +6,7 @@ taut, light, stiff and vertical cables keep all their digits (see docs/cables.md
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -19,6 +20,7 @@ from cablesag.cables._base import (
     ForwardResult,
     InverseResult,
     _asinhc_m1,
+    _shc_float,
     asinh_gap,
     asinhc_m1,
     shc,
@@ -280,7 +282,10 @@ class ElasticCatenary(CableModel):
         x_b, z_b, H, EA, w = (a.reshape(-1) for a in (x_b, z_b, H, EA, w))
         light = w == 0.0
         if np.count_nonzero(light) == 0:  # every cable heavy: no indexing (a few pay per call)
-            L0, V, iters, ok, TA, TB = _inverse_newton(x_b, z_b, H, EA, w)
+            out6 = _inverse_newton_floats(x_b, z_b, H, EA, w) if x_b.size <= _FLOATS else None
+            if out6 is None:
+                out6 = _inverse_newton(x_b, z_b, H, EA, w)
+            L0, V, iters, ok, TA, TB = out6
         else:
             L0, V, iters, ok, TA, TB = _inverse_mixed(x_b, z_b, H, EA, w, light)
 
@@ -503,6 +508,75 @@ def _newton(x_b, z_b, L0, EA, w, H, V, tol, max_iter, warm=None):
         return h, v, it, ok, (c11, c12, c22)
     store()
     return outputs[0], outputs[1], outputs[2], outputs[3], outputs[4:]
+
+
+_FLOATS = 16  # up to this many cables, the Newton runs in plain floats (one pose's cables)
+
+
+def _inverse_newton_floats(x_b, z_b, H, EA, w, max_iter=50):
+    """`_inverse_newton` cable by cable in plain floats, the same steps and tests.
+
+    A numpy call on a few numbers costs more than its arithmetic: for one pose's cables this
+    is several times faster. None where a float operation overflows or divides by zero (the
+    array version then handles the special values).
+    """
+    n = x_b.size
+    L0, V, TA, TB = (np.empty(n) for _ in range(4))
+    iters = np.zeros(n, dtype=np.int64)
+    ok = np.zeros(n, dtype=bool)
+    rows = zip(x_b.tolist(), z_b.tolist(), H.tolist(), EA.tolist(), w.tolist(), strict=True)
+    eps4 = 4 * _EPS
+    try:
+        for i, (xb, zb, Hi, EAi, wi) in enumerate(rows):
+            h = wi * xb / (2.0 * Hi)
+            e = Hi / EAi
+            q = zb / xb
+            sh = _shc_float(h)
+            c = math.asinh(q / sh)
+            delta = 1.0 / (1.0 + e * math.cosh(c) * sh)
+            done = False
+            it = 0
+            while it < max_iter and not done:
+                hd = h * delta
+                S = delta * _shc_float(hd)
+                C = math.cosh(hd)
+                chc, shc_ = math.cosh(c), math.sinh(c)
+                g = 1.0 + e * chc * C
+                f1 = delta + e * chc * S - 1.0
+                f2 = S * shc_ * g - q
+                it += 1
+                j11 = e * shc_ * S
+                j12 = g
+                j21 = S * (chc + e * C * math.cosh(2.0 * c))
+                j22 = shc_ * (C * g + e * chc * (h * S) ** 2)
+                det = j11 * j22 - j12 * j21
+                dc = -(j22 * f1 - j12 * f2) / det
+                dd = -(j11 * f2 - j21 * f1) / det
+                if dd == 0.0 and not delta > 0.0:
+                    return None  # 0/0 in the damping: the array version's values
+                lim_c = 1.0 / abs(dc) if dc != 0.0 else math.inf
+                lim_d = 0.5 * delta / abs(dd) if dd != 0.0 else math.inf
+                damp = min(1.0, lim_c, lim_d)
+                f2_scale = abs(S * shc_ * g) + abs(q)
+                at_rounding = abs(f1) <= eps4 and abs(f2) <= eps4 * f2_scale
+                small_step = abs(dc) <= 1e-12 * max(1.0, abs(c)) and abs(dd) <= 1e-12
+                done = at_rounding or small_step
+                if not at_rounding and math.isfinite(dc) and math.isfinite(dd):
+                    c = c + damp * dc
+                    delta = delta + damp * dd
+                elif not done:
+                    break  # no finite step: not converged (as the array version leaves it)
+            hd = h * delta
+            S = delta * _shc_float(hd)
+            L0[i] = xb * math.cosh(c) * S
+            V[i] = Hi * math.sinh(c + hd)
+            TA[i] = Hi * math.cosh(c - hd)
+            TB[i] = Hi * math.cosh(c + hd)
+            iters[i] = it
+            ok[i] = done
+    except (OverflowError, ZeroDivisionError, ValueError):
+        return None
+    return L0, V, iters, ok, TA, TB
 
 
 def _inverse_newton(x_b, z_b, H, EA, w, max_iter=50):

@@ -13,6 +13,7 @@ with h = nu/2 = w x_b/(2H) and m = asinh(z_b/(x_b shc(h))).
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -24,6 +25,7 @@ from cablesag.cables._base import (
     CableModel,
     ForwardResult,
     InverseResult,
+    _shc_float,
     dshc,
     shc,
 )
@@ -81,6 +83,43 @@ def hefty_L0(x_b, z_b, H, EA, w, order):
     return x_b * phi
 
 
+_FLOATS = 16  # up to this many cables of one shape, the inverse runs in plain floats
+
+
+def _hefty_floats(x_b, z_b, H, EA, w, order):
+    """`Hefty._inverse`'s L0, V, tension_A, tension_B cable by cable in plain floats, the same
+    formulas (a numpy call on a few numbers costs more than its arithmetic). None where the
+    shapes differ or a float operation overflows (the array version then)."""
+    shape = x_b.shape
+    if not (z_b.shape == H.shape == EA.shape == w.shape == shape):
+        return None
+    n = x_b.size
+    L0, V, TA, TB = (np.empty(n) for _ in range(4))
+    rows = (a.reshape(-1).tolist() for a in (x_b, z_b, H, EA, w))
+    try:
+        for i, (xb, zb, Hi, EAi, wi) in enumerate(zip(*rows, strict=True)):
+            h = wi * xb / (2.0 * Hi)
+            s1 = _shc_float(h)
+            m = math.asinh(zb / (xb * s1))
+            cm = math.cosh(m)
+            phi = cm * s1
+            if order >= 2:
+                e = Hi / EAi
+                phi = phi - 0.5 * e * (1.0 + math.cosh(2.0 * m) * _shc_float(2.0 * h))
+                if order >= 3:
+                    phi = phi + 0.25 * e * e * (
+                        3.0 * cm * s1 + math.cosh(3.0 * m) * _shc_float(3.0 * h)
+                    )
+            li = xb * phi
+            vi = Hi * zb / xb + 0.5 * wi * math.hypot(xb, zb)
+            L0[i], V[i] = li, vi
+            TA[i] = math.hypot(Hi, vi - wi * li)
+            TB[i] = math.hypot(Hi, vi)
+    except (OverflowError, ZeroDivisionError, ValueError):
+        return None
+    return tuple(a.reshape(shape) for a in (L0, V, TA, TB))
+
+
 class Hefty(CableModel):
     """Simplified hefty cable (Gouttefarde 2012; Nguyen 2013): V = H z_b/x_b + w L/2 (eq. 20),
     L0 from eq. 31 to order 1, 2 or 3 of R. Needs x_b > 0.
@@ -102,15 +141,20 @@ class Hefty(CableModel):
         return f"hefty-r{self.order}"
 
     def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
-        L0 = hefty_L0(x_b, z_b, H, EA, w, self.order)
-        chord = np.hypot(x_b, z_b)
-        V = H * z_b / x_b + 0.5 * w * chord
+        out = _hefty_floats(x_b, z_b, H, EA, w, self.order) if x_b.size <= _FLOATS else None
+        if out is not None:
+            L0, V, tA, tB = out
+        else:
+            L0 = hefty_L0(x_b, z_b, H, EA, w, self.order)
+            chord = np.hypot(x_b, z_b)
+            V = H * z_b / x_b + 0.5 * w * chord
+            tA, tB = np.hypot(H, V - w * L0), np.hypot(H, V)
         return InverseResult(
             L0=L0,
             V=V,
             H=H,
-            tension_A=np.hypot(H, V - w * L0),
-            tension_B=np.hypot(H, V),
+            tension_A=tA,
+            tension_B=tB,
             converged=np.ones(x_b.shape, dtype=bool),
             iterations=np.zeros(x_b.shape, dtype=np.int64),
         )
