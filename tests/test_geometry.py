@@ -197,3 +197,14 @@ def test_external_wrench_batches_masses_and_applied_wrenches(rng, cogiro):
         geo.external_wrench(cogiro, mass=[100.0, -5.0])
     with pytest.raises(ValueError, match=r"applied must have shape \(\.\.\., 6\)"):
         geo.external_wrench(cogiro, applied=[1.0, 2.0])
+
+
+def test_one_orientation_float_path_matches_scipy_and_the_batch():
+    rng = np.random.default_rng(41)
+    e = rng.uniform(-np.pi, np.pi, (200, 3))
+    ref = Rotation.from_euler("XYZ", e).as_matrix()
+    batch = geo._rotation_from_euler(e)
+    for k in range(e.shape[0]):
+        one = geo._rotation_from_euler(e[k])  # the plain-float path for one orientation
+        np.testing.assert_allclose(one, ref[k], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(one, batch[k], rtol=0, atol=1e-15)

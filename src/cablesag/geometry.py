@@ -9,6 +9,7 @@ leading axes broadcast, and a single pose gives arrays without batch axes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -65,6 +66,18 @@ def rotation_from_euler(euler: ArrayLike, *, degrees: bool = False) -> FloatArra
 
 def _rotation_from_euler(e: FloatArray) -> FloatArray:
     """`rotation_from_euler` of a float array (..., 3) [rad], without checks."""
+    if e.shape == (3,):  # one orientation: plain floats (numpy calls on 3 numbers cost more)
+        x, y, z = e.tolist()
+        ca_f, cb_f, cc_f = math.cos(x), math.cos(y), math.cos(z)
+        sa_f, sb_f, sc_f = math.sin(x), math.sin(y), math.sin(z)
+        sasb_f, casb_f = sa_f * sb_f, ca_f * sb_f
+        return np.array(
+            [
+                [cb_f * cc_f, -cb_f * sc_f, sb_f],
+                [ca_f * sc_f + sasb_f * cc_f, ca_f * cc_f - sasb_f * sc_f, -sa_f * cb_f],
+                [sa_f * sc_f - casb_f * cc_f, sa_f * cc_f + casb_f * sc_f, ca_f * cb_f],
+            ]
+        )
     c, s = np.cos(e), np.sin(e)
     ca, cb, cc = c[..., 0], c[..., 1], c[..., 2]
     sa, sb, sc = s[..., 0], s[..., 1], s[..., 2]
