@@ -37,8 +37,9 @@ def test_hefty_floats_match_arrays(order):
         L0 = hefty.hefty_L0(x_b, z_b, H, EA, w, order)
         V = H * z_b / x_b + 0.5 * w * np.hypot(x_b, z_b)
         ref = (L0, V, np.hypot(H, V - w * L0), np.hypot(H, V))
-        got = hefty._hefty_floats(x_b, z_b, H, EA, w, order)
+        got = hefty._hefty_floats(x_b, z_b, H, EA, w, (order,))
         assert got is not None
+        got = got[order]
         for r, g in zip(ref, got, strict=True):
             np.testing.assert_allclose(g, r, rtol=1e-14, atol=0.0)
 
@@ -64,8 +65,19 @@ def test_float_kernels_leave_overflow_and_mixed_shapes_to_arrays():
     # cosh of a huge catenary parameter overflows a float: the array kernel takes it
     x_b, z_b, H, w = (np.array([1000.0]), np.array([0.0]), np.array([1e-3]), np.array([5.0]))
     assert catenary._catenary_floats(x_b, z_b, H, w) is None
-    assert hefty._hefty_floats(x_b, z_b, H, np.array([1e6]), w, 2) is None
+    assert hefty._hefty_floats(x_b, z_b, H, np.array([1e6]), w, (2,)) is None
     assert catenary._catenary_floats(x_b, z_b, H, np.array([[5.0]])) is None
     with np.errstate(over="ignore"):
         r = catenary.Catenary()._inverse(x_b, z_b, H, np.array([1e6]), w)
     assert np.isinf(r.tension_B).all()
+
+
+@pytest.mark.parametrize("n", [8, 40])  # the plain-float and the array paths
+def test_hefty_orders_at_once_match_each_order_alone(n):
+    rng = np.random.default_rng(16)
+    args = _cables(rng, n)
+    together = hefty._inverse_orders(*args, (1, 2, 3))
+    for order in (1, 2, 3):
+        alone = hefty.Hefty(order).inverse(*args[:3], EA=args[3], w=args[4])
+        for field in ("L0", "V", "tension_A", "tension_B", "converged"):
+            np.testing.assert_array_equal(getattr(together[order], field), getattr(alone, field))

@@ -86,15 +86,19 @@ def hefty_L0(x_b, z_b, H, EA, w, order):
 _FLOATS = 16  # up to this many cables of one shape, the inverse runs in plain floats
 
 
-def _hefty_floats(x_b, z_b, H, EA, w, order):
-    """`Hefty._inverse`'s L0, V, tension_A, tension_B cable by cable in plain floats, the same
-    formulas (a numpy call on a few numbers costs more than its arithmetic). None where the
-    shapes differ or a float operation overflows (the array version then)."""
+def _hefty_floats(x_b, z_b, H, EA, w, orders):
+    """`Hefty._inverse`'s L0, V, tension_A, tension_B for each order in ``orders``, cable by
+    cable in plain floats, the same formulas (a numpy call on a few numbers costs more than
+    its arithmetic); the orders share h, m, V and tension_B. None where the shapes differ or a
+    float operation overflows (the array version then)."""
     shape = x_b.shape
     if not (z_b.shape == H.shape == EA.shape == w.shape == shape):
         return None
     n = x_b.size
-    L0, V, TA, TB = (np.empty(n) for _ in range(4))
+    V, TB = np.empty(n), np.empty(n)
+    L0 = {o: np.empty(n) for o in orders}
+    TA = {o: np.empty(n) for o in orders}
+    top = max(orders)
     rows = (a.reshape(-1).tolist() for a in (x_b, z_b, H, EA, w))
     try:
         for i, (xb, zb, Hi, EAi, wi) in enumerate(zip(*rows, strict=True)):
@@ -102,22 +106,55 @@ def _hefty_floats(x_b, z_b, H, EA, w, order):
             s1 = _shc_float(h)
             m = math.asinh(zb / (xb * s1))
             cm = math.cosh(m)
+            vi = Hi * zb / xb + 0.5 * wi * math.hypot(xb, zb)
+            V[i], TB[i] = vi, math.hypot(Hi, vi)
             phi = cm * s1
-            if order >= 2:
+            phis = [phi]
+            if top >= 2:
                 e = Hi / EAi
                 phi = phi - 0.5 * e * (1.0 + math.cosh(2.0 * m) * _shc_float(2.0 * h))
-                if order >= 3:
+                phis.append(phi)
+                if top >= 3:
                     phi = phi + 0.25 * e * e * (
                         3.0 * cm * s1 + math.cosh(3.0 * m) * _shc_float(3.0 * h)
                     )
-            li = xb * phi
-            vi = Hi * zb / xb + 0.5 * wi * math.hypot(xb, zb)
-            L0[i], V[i] = li, vi
-            TA[i] = math.hypot(Hi, vi - wi * li)
-            TB[i] = math.hypot(Hi, vi)
+                    phis.append(phi)
+            for o in orders:
+                li = xb * phis[o - 1]
+                L0[o][i] = li
+                TA[o][i] = math.hypot(Hi, vi - wi * li)
     except (OverflowError, ZeroDivisionError, ValueError):
         return None
-    return tuple(a.reshape(shape) for a in (L0, V, TA, TB))
+    V, TB = V.reshape(shape), TB.reshape(shape)
+    return {o: (L0[o].reshape(shape), V, TA[o].reshape(shape), TB) for o in orders}
+
+
+def _inverse_orders(x_b, z_b, H, EA, w, orders) -> dict[int, InverseResult]:
+    """`Hefty(order)._inverse` for each order in ``orders`` at once, sharing what the orders
+    share (the kernel's inputs: float arrays that broadcast, x_b > 0, H > 0; no checks)."""
+    out = _hefty_floats(x_b, z_b, H, EA, w, orders) if x_b.size <= _FLOATS else None
+    if out is None:
+        chord = np.hypot(x_b, z_b)
+        V = H * z_b / x_b + 0.5 * w * chord
+        tB = np.hypot(H, V)
+        out = {}
+        for o in orders:
+            L0 = hefty_L0(x_b, z_b, H, EA, w, o)
+            out[o] = (L0, V, np.hypot(H, V - w * L0), tB)
+    converged = np.ones(x_b.shape, dtype=bool)
+    iterations = np.zeros(x_b.shape, dtype=np.int64)
+    return {
+        o: InverseResult(
+            L0=L0,
+            V=V,
+            H=H,
+            tension_A=tA,
+            tension_B=tB,
+            converged=converged,
+            iterations=iterations,
+        )
+        for o, (L0, V, tA, tB) in out.items()
+    }
 
 
 class Hefty(CableModel):
@@ -141,23 +178,7 @@ class Hefty(CableModel):
         return f"hefty-r{self.order}"
 
     def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
-        out = _hefty_floats(x_b, z_b, H, EA, w, self.order) if x_b.size <= _FLOATS else None
-        if out is not None:
-            L0, V, tA, tB = out
-        else:
-            L0 = hefty_L0(x_b, z_b, H, EA, w, self.order)
-            chord = np.hypot(x_b, z_b)
-            V = H * z_b / x_b + 0.5 * w * chord
-            tA, tB = np.hypot(H, V - w * L0), np.hypot(H, V)
-        return InverseResult(
-            L0=L0,
-            V=V,
-            H=H,
-            tension_A=tA,
-            tension_B=tB,
-            converged=np.ones(x_b.shape, dtype=bool),
-            iterations=np.zeros(x_b.shape, dtype=np.int64),
-        )
+        return _inverse_orders(x_b, z_b, H, EA, w, (self.order,))[self.order]
 
     def _forward(self, x_b, z_b, L0, EA, w, guess, tol, max_iter) -> ForwardResult:
         shape = x_b.shape

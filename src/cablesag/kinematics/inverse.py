@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike
 
 from cablesag import cables
 from cablesag._validation import FloatArray, check_choice
+from cablesag.cables import hefty as _hefty
 from cablesag.statics import analysis as _analysis
 from cablesag.statics.analysis import StaticsResult
 
@@ -60,6 +61,7 @@ DEFAULT_ETA_WARN = 0.005
 """eta_max above which the strain no longer leaves the cable shape unchanged [-]."""
 
 _FED_BY_MASSLESS = ("massless", "elastic")
+_HEFTY = ("hefty-r1", "hefty-r2", "hefty-r3")
 
 
 class CableModelValidityWarning(UserWarning):
@@ -199,6 +201,7 @@ class _Feed:
     checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
     nu: FloatArray  # (..., m)
     nu_max: FloatArray  # (...)
+    hefty: dict[int, cables.InverseResult]  # the hefty orders' inverses once computed
 
     @classmethod
     def of(cls, robot: Any, g: Any, flat: dict[str, Any], statics: StaticsResult) -> _Feed:
@@ -225,24 +228,34 @@ class _Feed:
             checked=checked,
             nu=nu.reshape(*shape, m),
             nu_max=nu.max(axis=1).reshape(shape),
+            hefty={},
         )
 
-    def inverse(self, name: str) -> cables.InverseResult:
-        """The model's inverse at the poses solved."""
+    def inverse(self, name: str, wanted: tuple[str, ...] = ()) -> cables.InverseResult:
+        """The model's inverse at the poses solved (the hefty orders among ``wanted`` at once:
+        they share their intermediates)."""
         model = cables.model(name)
         if self.checked:
+            if isinstance(model, _hefty.Hefty):
+                cache = self.hefty
+                if model.order not in cache:
+                    orders = {int(n.removeprefix("hefty-r")) for n in wanted if n in _HEFTY}
+                    orders.add(model.order)
+                    x_b, z_b, H, EA, w = self.args
+                    cache.update(_hefty._inverse_orders(x_b, z_b, H, EA, w, tuple(sorted(orders))))
+                return cache[model.order]
             return model._inverse(*self.args)
         x_b, z_b, H, _, _ = self.args
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
 
-def _model_result(name: str, feed: _Feed) -> InverseKinematicsResult:
+def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> InverseKinematicsResult:
     """Apply one cable model's inverse to the H of a flat statics result."""
     statics, shape = feed.statics, feed.shape
     n, m = feed.flat["H"].shape
     converged = None
     if feed.everywhere:
-        r = feed.inverse(name)
+        r = feed.inverse(name, wanted)
         L0, V, tA, tB = (
             np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
         )
@@ -254,7 +267,7 @@ def _model_result(name: str, feed: _Feed) -> InverseKinematicsResult:
         converged = np.ones(n, dtype=bool)
         ok = feed.ok
         if ok.any():
-            r = feed.inverse(name)
+            r = feed.inverse(name, wanted)
             L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
             converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
     feasible = statics.feasible
@@ -402,7 +415,7 @@ def inverse_kinematics(
     needed = tuple(a for a in _analysis.ANALYSES if a in feeds.values())
     flats = _analysis._solve(robot, poses, needed, method, bounds)
     fed = {a: _Feed.of(robot, g, flat, _analysis._finish(poses, flat)) for a, flat in flats.items()}
-    results = {name: _model_result(name, fed[feeds[name]]) for name in wanted}
+    results = {name: _model_result(name, fed[feeds[name]], wanted) for name in wanted}
     _warn(results, nu_warn, eta_warn)
     if model == "all":
         return InverseKinematicsSet(results)
