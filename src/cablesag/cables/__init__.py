@@ -53,7 +53,7 @@ _MODELS: dict[str, CableModel] = {
 
 def model(name: str) -> CableModel:
     """The cable model called ``name`` (one of :data:`MODEL_NAMES`)."""
-    check_choice("name", name, MODEL_NAMES)
+    check_choice("cable model name", name, MODEL_NAMES)
     return _MODELS[name]
 
 
