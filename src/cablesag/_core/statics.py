@@ -1,0 +1,414 @@
+"""The massless and simplified static analyses of one pose, and the wrench feasibility of a
+batch of poses: kernels of one pose, and batches that loop over them.
+
+Massless: W t = -w_ext with bounds on the tensions t; H = t x_b / L, V = t z_b / L.
+Simplified (eq. 20, 23): V = H z_b / x_b + w L / 2 makes the equilibrium linear in H,
+W diag(L / x_b) H = -w_ext + sum_i (w_i L_i / 2) [e_z; Rb_i x e_z], with bounds on H (eq. 24)
+or on the tension at B. Forces are those of ``docs/glossary.md``: the force of cable i on the
+platform is -(H_i h_i + V_i e_z). Codes: analyses MASSLESS, SIMPLIFIED; bounds BOUNDS_H,
+BOUNDS_TENSION_B; per-pose status OK, DISTRIBUTION_FAILED, VERTICAL_CABLE (the values of
+``cablesag.statics.analysis.STATUS_*``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cablesag._core import distribution as dist
+from cablesag._core import geometry as geo
+from cablesag._core._jit import jit
+
+MASSLESS, SIMPLIFIED = 0, 1
+BOUNDS_H, BOUNDS_TENSION_B = 0, 1
+OK, DISTRIBUTION_FAILED, VERTICAL_CABLE = 0, 1, 2
+# [m] below this span a cable counts as vertical (L / x_b breaks down).
+X_B_MIN = 1e-9
+# Rows of the forces array of `linear_analysis_batch`, and of its per-pose codes and reals.
+H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW = 0, 1, 2, 3
+STATUS_ROW, DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW = 0, 1, 2, 3
+VALUE_ROW, BOUND_ROW, RESIDUAL_ROW = 0, 1, 2
+
+
+@jit
+def h_within_tension(a, c, T):
+    """The largest H >= 0 [N] with sqrt(H^2 + (a H + c)^2) <= T [N], or -1.0 if no H >= 0
+    qualifies. With a = z_b / x_b and c = w L / 2 that is the tension at B of a simplified
+    cable (eq. 20); with a = |z_b| / x_b the larger of its two end tensions."""
+    k = 1.0 + a * a
+    disc = k * T * T - c * c
+    if not disc >= 0.0:
+        return -1.0
+    root = (math.sqrt(disc) - a * c) / k
+    return root if root >= 0.0 else -1.0
+
+
+@jit
+def massless_system(W, w_ext, tmin, tmax, A, rhs, lo, up):
+    """W t = -w_ext with tmin <= t <= tmax: writes A (6, m), rhs (6,), lo, up (m,)."""
+    for a in range(6):
+        rhs[a] = -w_ext[a]
+        for i in range(W.shape[1]):
+            A[a, i] = W[a, i]
+    for i in range(W.shape[1]):
+        lo[i] = tmin[i]
+        up[i] = tmax[i]
+
+
+@jit
+def simplified_system(W, x_b, L, Rb, w, w_ext, A, rhs):
+    """The system of eq. 23: A = W diag(L / x_b) (6, m) [-], rhs = -w_ext + sum_i (w_i L_i / 2)
+    [e_z; Rb_i x e_z] (6,) [N, N m]. A vertical cable (x_b < `X_B_MIN`) gets the column of
+    x_b = 1 m; returns True if there is one (the analysis is undefined there)."""
+    vertical = False
+    fz = mx = my = 0.0
+    for i in range(W.shape[1]):
+        span = x_b[i]
+        if span < X_B_MIN:
+            vertical = True
+            span = 1.0
+        ratio = L[i] / span
+        for a in range(6):
+            A[a, i] = W[a, i] * ratio
+        half = 0.5 * w[i] * L[i]  # w_i L_i / 2 [N]
+        fz += half
+        mx += half * Rb[i, 1]  # Rb x e_z = (Rb_y, -Rb_x, 0)
+        my -= half * Rb[i, 0]
+    rhs[0] = -w_ext[0]
+    rhs[1] = -w_ext[1]
+    rhs[2] = fz - w_ext[2]
+    rhs[3] = mx - w_ext[3]
+    rhs[4] = my - w_ext[4]
+    rhs[5] = -w_ext[5]
+    return vertical
+
+
+@jit
+def simplified_bounds(bounds, x_b, z_b, L, w, tmin, tmax, lo, up):
+    """Bounds on H of the simplified analysis: the tension limits themselves (`BOUNDS_H`,
+    eq. 24), or turned exactly into limits on H so that the tension at B stays within them
+    (`BOUNDS_TENSION_B`; the rising branch of the convex tension, 0 where any H >= 0 passes
+    the lower limit, -1 where none meets the upper one). Writes lo, up (m,) [N]."""
+    for i in range(x_b.shape[0]):
+        if bounds == BOUNDS_H:
+            lo[i] = tmin[i]
+            up[i] = tmax[i]
+            continue
+        span = x_b[i] if x_b[i] >= X_B_MIN else 1.0
+        slope = z_b[i] / span
+        half = 0.5 * w[i] * L[i]
+        lo[i] = max(h_within_tension(slope, half, tmin[i]), 0.0)
+        up[i] = h_within_tension(slope, half, tmax[i])
+
+
+@jit
+def linear_forces(analysis, ok, t, x_b, z_b, L, w, H, V, tension_A, tension_B):
+    """Cable forces of one pose from the distribution's unknowns t (m,): tensions (massless) or
+    H (simplified, eq. 20). Writes H, V, tension_A, tension_B (m,) [N]; NaN where not ``ok``.
+    The simplified cable weighs w L, half of it at each end."""
+    for i in range(t.shape[0]):
+        if not ok:
+            H[i] = V[i] = tension_A[i] = tension_B[i] = math.nan
+            continue
+        if analysis == MASSLESS:
+            H[i] = t[i] * x_b[i] / L[i]
+            V[i] = t[i] * z_b[i] / L[i]
+            tension_A[i] = tension_B[i] = t[i]
+        else:
+            span = x_b[i] if x_b[i] >= X_B_MIN else 1.0
+            half = 0.5 * w[i] * L[i]
+            H[i] = t[i]
+            V[i] = t[i] * (z_b[i] / span) + half
+            tension_B[i] = math.hypot(t[i], V[i])
+            tension_A[i] = math.hypot(t[i], V[i] - 2.0 * half)
+
+
+@jit
+def linear_analysis(
+    analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+    qp_t, qp_at_lo, qp_at_up, qp_flag,
+    H, V, tension_A, tension_B, A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+):  # fmt: skip
+    """The massless or simplified analysis of one pose, from its wrench matrix W (6, m), w_ext
+    (6,) and chords x_b, z_b, L (m,), Rb (m, 3).
+
+    Builds the system (`massless_system` or `simplified_system` with `simplified_bounds`) into
+    A, rhs, lo, up, runs `distribution.distribute` (``method``; the qp arguments as there) and
+    writes the forces H, V, tension_A, tension_B (m,) [N] (`linear_forces`). The rest is work
+    space (see `distribution.distribute`). Returns (status, distribution status, cable, value,
+    bound, flag, residual): the status OK, DISTRIBUTION_FAILED or VERTICAL_CABLE, the
+    distribution's own status and details (`distribution.distribute`), and the norm of the
+    analysis' own equilibrium A t - rhs at the solution [N, N m mixed] (NaN where it failed).
+    """
+    vertical = False
+    if analysis == MASSLESS:
+        massless_system(W, w_ext, tmin, tmax, A, rhs, lo, up)
+    else:
+        vertical = simplified_system(W, x_b, L, Rb, w, w_ext, A, rhs)
+        simplified_bounds(bounds, x_b, z_b, L, w, tmin, tmax, lo, up)
+    d_status, _, cable, value, bound, flag = dist.distribute(
+        A, rhs, lo, up, method, qp_t, qp_at_lo, qp_at_up, qp_flag, t, t_p, N, lam, X, Vq, Wf,
+        vec, fixed,
+    )  # fmt: skip
+    ok = d_status == dist.SUCCESS and not vertical
+    linear_forces(analysis, ok, t, x_b, z_b, L, w, H, V, tension_A, tension_B)
+    status = OK if ok else (VERTICAL_CABLE if vertical else DISTRIBUTION_FAILED)
+    residual = math.nan
+    if ok:
+        acc = 0.0
+        for a in range(6):
+            r = -rhs[a]
+            for i in range(t.shape[0]):
+                r += A[a, i] * t[i]
+            acc += r * r
+        residual = math.sqrt(acc)
+    return status, d_status, cable, value, bound, flag, residual
+
+
+# --------------------------------------------------------------------------------------------
+# Batches over poses. Pose inputs (``exits`` (1 or n, m, 3) [m], ``points`` (1 or n, 3) [m]: the
+# centre of mass where ``from_com``, else the platform origin; ``euler`` (1 or n, 3) [rad];
+# ``weight`` (1 or n,) -M g [N]; ``applied`` (1 or n, 6) [N, N m]) have 1 or n rows.
+
+
+@jit
+def _pose_work(m):
+    """Work arrays of `geometry.pose` for m cables: R, Rc, origin, Rb, B, u, h, x_b, z_b, L, W,
+    w_ext."""
+    return (
+        np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((m, 3)), np.empty((m, 3)),
+        np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty(m), np.empty(m),
+        np.empty((6, m)), np.empty(6),
+    )  # fmt: skip
+
+
+@jit
+def linear_analysis_batch(
+    analysis, method, bounds, exits, attachments, c, points, from_com, euler, weight, applied,
+    w, tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, origin, chords, forces, codes, reals,
+):  # fmt: skip
+    """`linear_analysis` of n poses (see the batch inputs above; ``c`` (3,) the centre of mass
+    in the platform frame [m]; w, tmin, tmax (m,); for `distribution.QP` the solver's results
+    qp_t, qp_at_lo, qp_at_up (n, m) and qp_flag (n,), else arrays of 1 row).
+
+    Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L, m], forces (4, n, m) [rows
+    H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW, N], codes (4, n) int64 [STATUS_ROW,
+    DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW] and reals (3, n) [VALUE_ROW, BOUND_ROW,
+    RESIDUAL_ROW]. A pose whose B_i lies on its A_i (L = 0) is reported by its index: the
+    kernel returns the first such (pose, cable), or (-1, -1).
+    """
+    n, m = origin.shape[0], attachments.shape[0]
+    R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = _pose_work(m)
+    A = np.empty((6, m))
+    rhs = np.empty(6)
+    lo = np.empty(m)
+    up = np.empty(m)
+    t = np.empty(m)
+    t_p = np.empty(m)
+    N = np.empty((m, m - 6))
+    lam = np.empty(m - 6)
+    X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
+    qp = method == dist.QP
+    bad_pose, bad_cable = -1, -1
+    for k in range(n):
+        first = geo.pose(
+            exits[min(k, exits.shape[0] - 1)], attachments, c, points[min(k, points.shape[0] - 1)],
+            from_com, euler[min(k, euler.shape[0] - 1)], weight[min(k, weight.shape[0] - 1)],
+            applied[min(k, applied.shape[0] - 1)], R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext,
+        )  # fmt: skip
+        if first >= 0 and bad_pose < 0:
+            bad_pose, bad_cable = k, first
+        q = k if qp else 0
+        status, d_status, cable, value, bound, flag, residual = linear_analysis(
+            analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+            qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q],
+            forces[H_ROW, k], forces[V_ROW, k], forces[TENSION_A_ROW, k], forces[TENSION_B_ROW, k],
+            A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+        )  # fmt: skip
+        for j in range(3):
+            origin[k, j] = p[j]
+        for i in range(m):
+            chords[0, k, i] = x_b[i]
+            chords[1, k, i] = z_b[i]
+            chords[2, k, i] = L[i]
+        codes[STATUS_ROW, k] = status
+        codes[DIST_STATUS_ROW, k] = d_status
+        codes[CABLE_ROW, k] = cable
+        codes[FLAG_ROW, k] = flag
+        reals[VALUE_ROW, k] = value
+        reals[BOUND_ROW, k] = bound
+        reals[RESIDUAL_ROW, k] = residual
+    return bad_pose, bad_cable
+
+
+@jit
+def system_batch(
+    analysis, bounds, exits, attachments, c, points, from_com, euler, weight, applied, w, tmin,
+    tmax, A, rhs, lo, up, vertical, h, Rb, w_ext,
+):  # fmt: skip
+    """The system of `linear_analysis` for n poses, and the pose arrays the exact analysis
+    reads: writes A (n, 6, m), rhs (n, 6), lo, up (n, m), vertical (n,) bool, h, Rb (n, m, 3)
+    and w_ext (n, 6). Returns `linear_analysis_batch`'s first zero-length cable."""
+    n, m = A.shape[0], attachments.shape[0]
+    R, Rc, p, _, B, u, _, x_b, z_b, L, W, _ = _pose_work(m)
+    bad_pose, bad_cable = -1, -1
+    for k in range(n):
+        first = geo.pose(
+            exits[min(k, exits.shape[0] - 1)], attachments, c, points[min(k, points.shape[0] - 1)],
+            from_com, euler[min(k, euler.shape[0] - 1)], weight[min(k, weight.shape[0] - 1)],
+            applied[min(k, applied.shape[0] - 1)], R, Rc, p, Rb[k], B, u, h[k], x_b, z_b, L, W,
+            w_ext[k],
+        )  # fmt: skip
+        if first >= 0 and bad_pose < 0:
+            bad_pose, bad_cable = k, first
+        if analysis == MASSLESS:
+            massless_system(W, w_ext[k], tmin, tmax, A[k], rhs[k], lo[k], up[k])
+            vertical[k] = False
+        else:
+            vertical[k] = simplified_system(W, x_b, L, Rb[k], w, w_ext[k], A[k], rhs[k])
+            simplified_bounds(bounds, x_b, z_b, L, w, tmin, tmax, lo[k], up[k])
+    return bad_pose, bad_cable
+
+
+@jit
+def simplified_system_batch(W, x_b, L, Rb, w):
+    """`simplified_system` of n poses without the external wrench: W (1 or n, 6, m), x_b, L
+    (1 or n, m), Rb (1 or n, m, 3), w (m,). Returns A (n, 6, m) and the wrench of the carried
+    weights sum_i (w_i L_i / 2) [e_z; Rb_i x e_z] (n, 6) [N, N m] (the right-hand side is it
+    minus w_ext)."""
+    n = geo.batch_size(W.shape[0], x_b.shape[0], L.shape[0], Rb.shape[0])
+    m = W.shape[2]
+    A = np.empty((n, 6, m))
+    carried = np.empty((n, 6))
+    zero = np.zeros(6)
+    for k in range(n):
+        simplified_system(
+            W[min(k, W.shape[0] - 1)], x_b[min(k, x_b.shape[0] - 1)], L[min(k, L.shape[0] - 1)],
+            Rb[min(k, Rb.shape[0] - 1)], w, zero, A[k], carried[k],
+        )  # fmt: skip
+    return A, carried
+
+
+# --------------------------------------------------------------------------------------------
+# Wrench feasibility of poses (the workspace sweeps)
+
+
+@jit
+def validity_bounds(analysis, nu_min, eta_max, x_b, z_b, L, w, EA, tmin, tmax, lo, up):
+    """Bounds raised to the validity limit nu = w x_b / H <= nu_min (eq. 25) and lowered so
+    that the larger end tension stays below eta_max EA (eq. 36); NaN limits are not applied.
+
+    Massless (H = t x_b / L): t >= w L / nu_min and t <= eta_max EA. Simplified: H >= w x_b /
+    nu_min and sqrt(H^2 + (H |z_b| / x_b + w L / 2)^2) <= eta_max EA. Writes lo, up (m,) [N].
+    """
+    for i in range(x_b.shape[0]):
+        lo[i] = tmin[i]
+        up[i] = tmax[i]
+        if analysis == MASSLESS:
+            if nu_min == nu_min:
+                lo[i] = max(lo[i], w[i] * L[i] / nu_min)
+            if eta_max == eta_max:
+                up[i] = min(up[i], eta_max * EA[i])
+            continue
+        span = x_b[i] if x_b[i] >= X_B_MIN else 1.0
+        if nu_min == nu_min:
+            lo[i] = max(lo[i], w[i] * span / nu_min)
+        if eta_max == eta_max:
+            limit = h_within_tension(abs(z_b[i]) / span, 0.5 * w[i] * L[i], eta_max * EA[i])
+            up[i] = min(up[i], limit)
+
+
+@jit
+def feasibility_batch(
+    exits, attachments, c, com, R, wrenches, w, EA, tmin, tmax, analyses, nu_min, eta_max,
+    margin, masks, margins,
+):  # fmt: skip
+    """Wrench feasibility of n centre-of-mass positions at one orientation, for K sets of
+    bounds, against every wrench of a set.
+
+    ``exits`` (1 or n, m, 3), ``attachments`` (m, 3), ``c`` (3,) [m]; ``com`` (n, 3) [m];
+    ``R`` (3, 3); ``wrenches`` (v, 6) the external wrenches on the platform [N, N m]; w, EA,
+    tmin, tmax (m,); per set k: ``analyses[k]`` (MASSLESS or SIMPLIFIED), ``nu_min[k]`` and
+    ``eta_max[k]`` (NaN: none; `validity_bounds`). A pose counts for set k when forces within
+    its bounds balance every wrench (the exact test of `distribution.feasibility`, 6 <= m <= 8).
+    Updates masks (K, n) bool with ``&=`` and, with ``margin``, margins (K, n) [N] with the
+    minimum of the Chebyshev margins (-inf where the analysis is undefined: a vertical cable
+    of the simplified analysis, or a rank-deficient matrix), so that a set of orientations is
+    one call per orientation.
+    """
+    n, m, v = com.shape[0], attachments.shape[0], wrenches.shape[0]
+    K = analyses.shape[0]
+    Rc = np.empty(3)
+    geo.rotate(R, c, Rc)
+    p = np.empty(3)
+    Rb = np.empty((m, 3))
+    B = np.empty((m, 3))
+    u = np.empty((m, 3))
+    h = np.empty((m, 3))
+    x_b = np.empty(m)
+    z_b = np.empty(m)
+    L = np.empty(m)
+    W = np.empty((6, m))
+    A = np.empty((6, m))
+    rhs = np.empty((v, 6))
+    X = np.empty((m, 6))
+    Vq = np.empty((6, m))
+    t_p = np.empty((v, m))
+    N = np.empty((m, m - 6))
+    y = np.empty(m)
+    lo = np.empty(m)
+    up = np.empty(m)
+    d = np.empty(m)
+    half = np.empty(m)
+    state = np.empty(2)
+    wanted = np.zeros(2, dtype=np.bool_)
+    for s in range(K):
+        wanted[analyses[s]] = True
+    for k in range(n):
+        for j in range(3):
+            p[j] = com[k, j] - Rc[j]
+        geo.chords(exits[min(k, exits.shape[0] - 1)], attachments, p, R, Rb, B, u, h, x_b, z_b, L)
+        geo.wrench_matrix(u, Rb, W)
+        for analysis in range(2):
+            if not wanted[analysis]:
+                continue
+            vertical = False
+            for j in range(v):
+                if analysis == MASSLESS:
+                    massless_system(W, wrenches[j], tmin, tmax, A, rhs[j], lo, up)
+                else:
+                    vertical = simplified_system(W, x_b, L, Rb, w, wrenches[j], A, rhs[j])
+            full = not vertical and dist.householder(A, X, Vq)
+            if full:
+                for j in range(v):
+                    dist.min_norm(X, Vq, rhs[j], t_p[j])
+                dist.null_basis(Vq, N, y)
+            for s in range(K):
+                if analyses[s] != analysis:
+                    continue
+                if not full:
+                    masks[s, k] = False
+                    if margin:
+                        margins[s, k] = -math.inf
+                    continue
+                validity_bounds(
+                    analysis, nu_min[s], eta_max[s], x_b, z_b, L, w, EA, tmin, tmax, lo, up
+                )
+                for i in range(m):
+                    half[i] = 0.5 * (up[i] - lo[i])
+                for j in range(v):
+                    for i in range(m):
+                        d[i] = t_p[j, i] - 0.5 * (lo[i] + up[i])
+                    if not margin:
+                        if not masks[s, k]:
+                            break
+                        if not dist.certified(N, d, half):
+                            ok, _ = dist.feasibility(N, d, half, False, state)
+                            if not ok:
+                                masks[s, k] = False
+                        continue
+                    ok, worst = dist.feasibility(N, d, half, True, state)
+                    if not ok:
+                        masks[s, k] = False
+                    margins[s, k] = min(margins[s, k], worst)
