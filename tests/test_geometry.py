@@ -199,12 +199,31 @@ def test_external_wrench_batches_masses_and_applied_wrenches(rng, cogiro):
         geo.external_wrench(cogiro, applied=[1.0, 2.0])
 
 
-def test_one_orientation_float_path_matches_scipy_and_the_batch():
-    rng = np.random.default_rng(41)
-    e = rng.uniform(-np.pi, np.pi, (200, 3))
-    ref = Rotation.from_euler("XYZ", e).as_matrix()
-    batch = geo._rotation_from_euler(e)
-    for k in range(e.shape[0]):
-        one = geo._rotation_from_euler(e[k])  # the plain-float path for one orientation
-        np.testing.assert_allclose(one, ref[k], rtol=0, atol=1e-15)
-        np.testing.assert_allclose(one, batch[k], rtol=0, atol=1e-15)
+@pytest.mark.parametrize("batch", [(), (7,), (2, 3, 4)])
+def test_rotations_and_rates_of_a_batch_equal_a_loop_over_single_orientations(rng, batch):
+    e = rng.uniform(-np.pi, np.pi, (*batch, 3))
+    R = geo.rotation_from_euler(e)
+    E = geo.euler_rate_matrix(e)
+    back = geo.euler_from_rotation(R)
+    assert R.shape == E.shape == (*batch, 3, 3) and back.shape == (*batch, 3)
+    for index in np.ndindex(*batch):
+        one = geo.rotation_from_euler(e[index])
+        np.testing.assert_allclose(
+            one, Rotation.from_euler("XYZ", e[index]).as_matrix(), atol=1e-15
+        )
+        np.testing.assert_array_equal(R[index], one)
+        np.testing.assert_array_equal(E[index], geo.euler_rate_matrix(e[index]))
+        np.testing.assert_array_equal(back[index], geo.euler_from_rotation(one))
+
+
+def test_empty_batches_give_empty_results(cogiro):
+    """Zero poses are a batch like any other: empty arrays of the right shapes."""
+    assert geo.rotation_from_euler(np.zeros((0, 3))).shape == (0, 3, 3)
+    assert geo.euler_from_rotation(np.zeros((0, 3, 3))).shape == (0, 3)
+    assert geo.euler_rate_matrix(np.zeros((2, 0, 3))).shape == (2, 0, 3, 3)
+    g = geo.cable_geometry(cogiro, np.zeros((0, 3)))
+    assert g.B.shape == (0, 8, 3) and g.L.shape == (0, 8) and g.batch_shape == (0,)
+    assert geo.wrench_matrix(g).shape == (0, 6, 8)
+    assert geo.external_wrench(cogiro, np.zeros((0, 3))).shape == (0, 6)
+    assert geo.external_wrench(cogiro, mass=np.zeros(0)).shape == (0, 6)
+    assert geo.position_from_com(cogiro, np.zeros((0, 3))).shape == (0, 3)

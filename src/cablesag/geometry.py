@@ -9,13 +9,14 @@ leading axes broadcast, and a single pose gives arrays without batch axes.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cablesag import _batching
+from cablesag._core import geometry as core
 from cablesag._validation import FloatArray, as_float_array, require_shape
 
 if TYPE_CHECKING:
@@ -61,38 +62,14 @@ def rotation_from_euler(euler: ArrayLike, *, degrees: bool = False) -> FloatArra
     require_shape("euler", e, (3,), what="Euler angles (a, b, c)")
     if degrees:
         e = np.deg2rad(e)
-    return _rotation_from_euler(e)
+    return _over_batch(core.rotation_from_euler_batch, e, 1, (3, 3))
 
 
-def _rotation_from_euler(e: FloatArray) -> FloatArray:
-    """`rotation_from_euler` of a float array (..., 3) [rad], without checks."""
-    if e.shape == (3,):  # one orientation: plain floats (numpy calls on 3 numbers cost more)
-        x, y, z = e.tolist()
-        ca_f, cb_f, cc_f = math.cos(x), math.cos(y), math.cos(z)
-        sa_f, sb_f, sc_f = math.sin(x), math.sin(y), math.sin(z)
-        sasb_f, casb_f = sa_f * sb_f, ca_f * sb_f
-        return np.array(
-            [
-                [cb_f * cc_f, -cb_f * sc_f, sb_f],
-                [ca_f * sc_f + sasb_f * cc_f, ca_f * cc_f - sasb_f * sc_f, -sa_f * cb_f],
-                [sa_f * sc_f - casb_f * cc_f, sa_f * cc_f + casb_f * sc_f, ca_f * cb_f],
-            ]
-        )
-    c, s = np.cos(e), np.sin(e)
-    ca, cb, cc = c[..., 0], c[..., 1], c[..., 2]
-    sa, sb, sc = s[..., 0], s[..., 1], s[..., 2]
-    sa_sb, ca_sb = sa * sb, ca * sb
-    R = np.empty((*e.shape[:-1], 3, 3))
-    R[..., 0, 0] = cb * cc
-    R[..., 0, 1] = -cb * sc
-    R[..., 0, 2] = sb
-    R[..., 1, 0] = ca * sc + sa_sb * cc
-    R[..., 1, 1] = ca * cc - sa_sb * sc
-    R[..., 1, 2] = -sa * cb
-    R[..., 2, 0] = sa * sc - ca_sb * cc
-    R[..., 2, 1] = sa * cc + ca_sb * sc
-    R[..., 2, 2] = ca * cb
-    return R
+def _over_batch(kernel: Any, arr: FloatArray, tail: int, out_tail: tuple[int, ...]) -> FloatArray:
+    """A core batch kernel of one input (..., *tail) over its batch, reshaped back."""
+    batch = arr.shape[: arr.ndim - tail]
+    flat = np.ascontiguousarray(arr.reshape(-1, *arr.shape[arr.ndim - tail :]))
+    return np.asarray(kernel(flat)).reshape(*batch, *out_tail)
 
 
 def _check_rotation(R: ArrayLike, name: str = "rotation") -> FloatArray:
@@ -125,20 +102,7 @@ def euler_from_rotation(R: ArrayLike) -> FloatArray:
         (a, b, c) [rad], a and c in (-pi, pi], b in [-pi/2, pi/2]. At gimbal lock
         (b = +-pi/2) only a +- c is defined: c = 0 is returned.
     """
-    return _euler_from_rotation(_check_rotation(R, "R"))
-
-
-def _euler_from_rotation(Rm: FloatArray) -> FloatArray:
-    """`euler_from_rotation` of rotation matrices (..., 3, 3), without checks."""
-    cos_b = np.hypot(Rm[..., 0, 0], Rm[..., 0, 1])
-    lock = cos_b < 1e-9
-    a = np.where(
-        lock, np.arctan2(Rm[..., 2, 1], Rm[..., 1, 1]), np.arctan2(-Rm[..., 1, 2], Rm[..., 2, 2])
-    )
-    c = np.where(lock, 0.0, np.arctan2(-Rm[..., 0, 1], Rm[..., 0, 0]))
-    # atan2 rather than arcsin(R[0, 2]): arcsin loses accuracy near the lock.
-    b = np.arctan2(Rm[..., 0, 2], cos_b)
-    return np.stack([a, b, c], axis=-1)
+    return _over_batch(core.euler_from_rotation_batch, _check_rotation(R, "R"), 2, (3,))
 
 
 def euler_rate_matrix(euler: ArrayLike, *, degrees: bool = False) -> FloatArray:
@@ -164,21 +128,7 @@ def euler_rate_matrix(euler: ArrayLike, *, degrees: bool = False) -> FloatArray:
     require_shape("euler", e, (3,), what="Euler angles (a, b, c)")
     if degrees:
         e = np.deg2rad(e)
-    return _euler_rate_matrix(e)
-
-
-def _euler_rate_matrix(e: FloatArray) -> FloatArray:
-    """`euler_rate_matrix` of a float array (..., 3) [rad], without checks."""
-    ca, cb = np.cos(e[..., 0]), np.cos(e[..., 1])
-    sa, sb = np.sin(e[..., 0]), np.sin(e[..., 1])
-    E = np.zeros((*e.shape[:-1], 3, 3))
-    E[..., 0, 0] = 1.0
-    E[..., 1, 1] = ca
-    E[..., 2, 1] = sa
-    E[..., 0, 2] = sb
-    E[..., 1, 2] = -sa * cb
-    E[..., 2, 2] = ca * cb
-    return E
+    return _over_batch(core.euler_rate_matrix_batch, e, 1, (3, 3))
 
 
 def angular_velocity_from_euler_rates(
@@ -194,6 +144,13 @@ def _rotation(euler: ArrayLike, rotation: ArrayLike | None) -> FloatArray:
     if rotation is not None:
         return _check_rotation(rotation)
     return rotation_from_euler(euler)
+
+
+def _rotated_com(robot: Robot, R: FloatArray) -> FloatArray:
+    """R c [m], (..., 3), of rotations R (..., 3, 3)."""
+    return _over_batch(
+        lambda flat: core.rotate_batch(flat, np.ascontiguousarray(robot.com)[None]), R, 2, (3,)
+    )
 
 
 def com_from_position(
@@ -219,7 +176,7 @@ def com_from_position(
     p = as_float_array("position", position, unit="m")
     require_shape("position", p, (3,))
     R = _rotation(euler, rotation)
-    return p + R @ robot.com
+    return p + _rotated_com(robot, R)
 
 
 def position_from_com(
@@ -245,7 +202,7 @@ def position_from_com(
     c = as_float_array("com", com, unit="m")
     require_shape("com", c, (3,))
     R = _rotation(euler, rotation)
-    return c - R @ robot.com
+    return c - _rotated_com(robot, R)
 
 
 @dataclass(frozen=True)
@@ -328,65 +285,37 @@ def cable_geometry(
     p = as_float_array("position", position, unit="m")
     require_shape("position", p, (3,), what="platform origin (x, y, z)")
     R = _rotation(euler, rotation)
-    batch = np.broadcast_shapes(p.shape[:-1], R.shape[:-2])
+    batch, (p_rows, R_rows) = _batching.flat_rows({"position": (p, 1), "orientation": (R, 2)})
+    exits = np.ascontiguousarray(robot.anchors)[None]
+    Rb, B, u, h, x_b, z_b, L, bad_pose, bad_cable = core.chords_batch(
+        exits, np.ascontiguousarray(robot.attachments), p_rows, R_rows
+    )
+    if bad_pose >= 0:
+        raise ValueError(on_exit_point_message(robot, bad_cable, np.unravel_index(bad_pose, batch)))
     m = robot.m
-    Rb_own, B, AB, x_b, z_b, L, h = _chords(robot.anchors, robot.attachments, p, R)
-    if not np.all(L > 0):
-        index = tuple(int(i) for i in np.argwhere(~(L > 0))[0])
-        cable = index[-1]
-        raise ValueError(
-            f"position puts the attachment point B of cable {cable} "
-            f"({robot.cable_names[cable]!r}) on its exit point A = {robot.anchors[cable].tolist()} "
-            f"[m], where the cable direction is undefined"
-            + (f" (pose index {index[:-1]})" if index[:-1] else "")
-        )
-    u = AB  # reuse the buffer: u = (A - B) / L
-    np.divide(u, -L[..., None], out=u)
     return CableGeometry(
         R=np.broadcast_to(R, (*batch, 3, 3)),
         position=np.broadcast_to(p, (*batch, 3)),
         A=robot.anchors,
-        B=B,
-        Rb=np.broadcast_to(Rb_own, (*batch, m, 3)),
-        L=L,
-        u=u,
-        h=h,
-        x_b=x_b,
-        z_b=z_b,
+        B=B.reshape(*batch, m, 3),
+        Rb=Rb.reshape(*batch, m, 3),
+        L=L.reshape(*batch, m),
+        u=u.reshape(*batch, m, 3),
+        h=h.reshape(*batch, m, 3),
+        x_b=x_b.reshape(*batch, m),
+        z_b=z_b.reshape(*batch, m),
     )
 
 
-def _chords(
-    anchors: FloatArray, attachments: FloatArray, p: FloatArray, R: FloatArray
-) -> tuple[FloatArray, ...]:
-    """The cable chords of `cable_geometry`, without checks.
-
-    ``p`` (..., 3) and ``R`` (..., 3, 3) broadcast. Returns R b_i (the orientations' own batch
-    shape), B, B - A (a fresh buffer), x_b, z_b, L and h (with the world x axis for a vertical
-    cable), of the broadcast shape (..., m, ...). Nothing is divided by L (it may be 0).
-    """
-    batch = p.shape[:-1]
-    if R.shape[:-2] != batch:
-        batch = np.broadcast_shapes(batch, R.shape[:-2])
-    m = attachments.shape[0]
-    # R b_i over the orientations' own batch only (one product for a fixed orientation), then
-    # broadcast: workspace grids of 1e6 poses spend their time allocating large arrays.
-    Rb_own = attachments @ np.swapaxes(R, -1, -2)
-    B = Rb_own + p[..., None, :]
-    B = np.broadcast_to(B, (*batch, m, 3)) if B.shape != (*batch, m, 3) else B
-    AB = B - anchors
-    x_b = np.hypot(AB[..., 0], AB[..., 1])
-    z_b = AB[..., 2].copy()
-    L = np.hypot(x_b, z_b)
-    h = np.zeros_like(AB)
-    vertical = x_b == 0
-    if np.count_nonzero(vertical):
-        np.divide(AB[..., 0], x_b, out=h[..., 0], where=~vertical)
-        np.divide(AB[..., 1], x_b, out=h[..., 1], where=~vertical)
-        h[..., 0][vertical] = 1.0
-    else:
-        np.divide(AB[..., :2], x_b[..., None], out=h[..., :2])
-    return Rb_own, B, AB, x_b, z_b, L, h
+def on_exit_point_message(robot: Robot, cable: int, pose: tuple[int, ...]) -> str:
+    """The error text of a pose that puts the attachment point B of ``cable`` on its exit
+    point A (``pose``: its index in the batch, () for one pose); shared with the analyses."""
+    where = f" (pose index {tuple(int(i) for i in pose)})" if pose else ""
+    return (
+        f"position puts the attachment point B of cable {cable} "
+        f"({robot.cable_names[cable]!r}) on its exit point A = {robot.anchors[cable].tolist()} "
+        f"[m], where the cable direction is undefined{where}"
+    )
 
 
 def wrench_matrix(geometry: CableGeometry) -> FloatArray:
@@ -402,14 +331,8 @@ def wrench_matrix(geometry: CableGeometry) -> FloatArray:
     ndarray, shape (..., 6, m)
         W [-, m]: W @ tau is the wrench of cable tensions tau [N] on the platform.
     """
-    u, r = geometry.u, geometry.Rb
-    out = np.empty((*u.shape[:-2], 6, u.shape[-2]))
-    out[..., :3, :] = np.swapaxes(u, -1, -2)
-    # Components of r x u, written in place (np.cross allocates several full-size arrays).
-    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
-        np.multiply(r[..., i], u[..., j], out=out[..., 3 + k, :])
-        out[..., 3 + k, :] -= r[..., j] * u[..., i]
-    return out
+    batch, (u, Rb) = _batching.flat_rows({"u": (geometry.u, 2), "Rb": (geometry.Rb, 2)})
+    return np.asarray(core.wrench_matrix_batch(u, Rb)).reshape(*batch, 6, u.shape[1])
 
 
 def external_wrench(
@@ -455,19 +378,12 @@ def external_wrench(
     if applied is not None:
         app = as_float_array("applied", applied, unit="N, N m")
         require_shape("applied", app, (6,), what="wrench (f_x, f_y, f_z, m_x, m_y, m_z)")
-    return _external_wrench(R @ robot.com, -robot.gravity * mass_arr, app)
-
-
-def _external_wrench(rc: FloatArray, weight: FloatArray, applied: FloatArray | None) -> FloatArray:
-    """`external_wrench` from R c (..., 3) [m] and the weight -M g (...) [N], without checks."""
-    batch = rc.shape[:-1]
-    if np.shape(weight) != batch:
-        batch = np.broadcast_shapes(batch, np.shape(weight))
-    out = np.zeros((*batch, 6))
-    out[..., 2] = weight
-    # (R c) x (0, 0, F_z) = (rc_y F_z, -rc_x F_z, 0)
-    out[..., 3] = rc[..., 1] * weight
-    out[..., 4] = -rc[..., 0] * weight
-    if applied is not None:
-        out = out + applied
-    return out
+    weight = -robot.gravity * mass_arr
+    named = {"orientation": (_rotated_com(robot, R), 1), "mass": (weight, 0)}
+    if app is not None:
+        named["applied"] = (app, 1)
+    batch, arrays = _batching.flat_rows(named)
+    applied_rows = arrays[2] if app is not None else np.zeros((1, 6))
+    return np.asarray(core.external_wrench_batch(arrays[0], arrays[1], applied_rows)).reshape(
+        *batch, 6
+    )

@@ -273,3 +273,35 @@ def test_a_model_inverse_that_fails_is_flagged(robot, monkeypatch):
     np.testing.assert_array_equal(ik.feasible, [True, False, True])
     assert ik.reason[1] == "the catenary inverse did not converge"
     assert np.all(np.isnan(ik.L0[1])) and np.all(np.isfinite(ik.L0[[0, 2]]))
+
+
+@pytest.mark.parametrize("analysis", ["simplified", "exact"])
+def test_empty_batches_give_empty_results(robot, analysis):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing to warn about
+        ik = inverse_kinematics(
+            robot, com=np.zeros((0, 3)), mass=MASS, model="all", analysis=analysis
+        )
+    for r in ik.values():
+        assert r.L0.shape == r.nu.shape == r.eta.shape == (0, 8)
+        assert r.feasible.shape == r.nu_max.shape == r.eta_max.shape == r.reason.shape == (0,)
+    assert ik.stack().shape == (len(cables.MODEL_NAMES), 0, 8)
+    one = inverse_kinematics(robot, com=np.zeros((3, 0, 3)), mass=MASS)
+    assert one.L0.shape == (3, 0, 8)
+
+
+def test_blocks_do_not_change_the_answer(robot, rng, monkeypatch):
+    """The models run block by block (so that a large batch needs little memory beyond its
+    result): tiny blocks give the same lengths, with infeasible poses between them."""
+    from cablesag.kinematics import inverse
+
+    coms = rng.uniform([-4.0, -3.0, 0.3], [4.0, 3.0, 2.5], size=(23, 3))
+    coms[[0, 9, 10]] = [12.0, 0.0, 1.0]  # beyond the frame
+    ref = inverse_kinematics(robot, com=coms, mass=MASS, model="all")
+    monkeypatch.setattr(inverse, "IK_BLOCK", 4)
+    got = inverse_kinematics(robot, com=coms, mass=MASS, model="all")
+    for name in ref:
+        assert not ref[name].feasible[[0, 9, 10]].any() and ref[name].feasible.sum() == 20
+        for field in ("L0", "V", "tension_A", "eta", "nu_max"):
+            np.testing.assert_array_equal(getattr(got[name], field), getattr(ref[name], field))
+        np.testing.assert_array_equal(got[name].reason, ref[name].reason)

@@ -304,3 +304,45 @@ def test_simplified_system_broadcasts_wrenches_over_the_poses(robot, rng):
     for k in range(3):
         one = simplified_system(robot, g, w_ext[k, 0])[1]
         np.testing.assert_allclose(f_s[k], one, rtol=1e-14, atol=1e-9)
+
+
+@pytest.mark.parametrize("analysis", ["massless", "simplified", "exact"])
+def test_empty_batches_give_empty_results(robot, analysis):
+    r = tension_distribution(robot, com=np.zeros((0, 3)), mass=MASS, analysis=analysis)
+    assert r.H.shape == r.tension_A.shape == r.x_b.shape == (0, 8)
+    assert r.feasible.shape == r.reason.shape == r.residual.shape == (0,)
+    assert r.position.shape == r.euler.shape == (0, 3)
+    # No masses for one pose, and an empty axis inside a batch.
+    assert tension_distribution(
+        robot, com=(0, 0, 1), mass=np.zeros(0), analysis=analysis
+    ).H.shape == (0, 8)
+    r = tension_distribution(robot, position=np.zeros((2, 0, 3)), analysis=analysis)
+    assert r.V.shape == (2, 0, 8) and r.status.shape == (2, 0)
+
+
+@pytest.mark.parametrize("analysis", ["massless", "simplified", "exact"])
+@pytest.mark.parametrize("method", ["polygon", "qp"])
+def test_chunks_and_blocks_do_not_change_the_answer(robot, rng, monkeypatch, analysis, method):
+    """Large batches run in chunks on threads (and the exact Newton in blocks): forcing tiny
+    ones gives the same numbers, feasible and infeasible poses alike."""
+    from cablesag import _batching
+    from cablesag.statics import analysis as module
+
+    coms = np.vstack([random_coms(rng, 30), [[12.0, 0.0, 1.0]]])
+    ref = tension_distribution(robot, com=coms, mass=MASS, analysis=analysis, method=method)
+    monkeypatch.setattr(_batching, "CHUNK", 4)
+    monkeypatch.setattr(module, "EXACT_BLOCK", 5)
+    got = tension_distribution(robot, com=coms, mass=MASS, analysis=analysis, method=method)
+    assert not ref.feasible[-1] and ref.feasible[:-1].sum() >= 25
+    for field in ("H", "V", "tension_A", "tension_B", "residual", "x_b", "position"):
+        np.testing.assert_allclose(getattr(got, field), getattr(ref, field), rtol=1e-13, atol=0)
+    for field in ("feasible", "status", "reason", "iterations"):
+        np.testing.assert_array_equal(getattr(got, field), getattr(ref, field))
+
+
+def test_a_pose_with_an_attachment_on_its_exit_point_is_refused():
+    anchors = np.array([[0.0, 0.0, 5.0], [3, 0, 5], [0, 3, 5], [-3, 0, 5], [0, -3, 5], [2, 2, 5]])
+    anchors = np.vstack([anchors, [[-2, -2, 5], [2, -2, 5]]])
+    robot = cablesag.Robot("v", anchors, np.zeros((8, 3)), 1e5, 0.1, 1.0, 100.0, 1.0)
+    with pytest.raises(ValueError, match=r"B of cable 0 \('cable 1'\) on its exit point .*\(1,\)"):
+        tension_distribution(robot, position=[[0.0, 0.0, 1.0], [0.0, 0.0, 5.0]])

@@ -185,7 +185,7 @@ def test_polygon_centroid_equals_vertex_enumeration(cogiro):
 
 
 def test_one_pose_polygon_equals_vertex_enumeration(cogiro):
-    """One pose at a time takes the plain-float polygon: same answers as the enumeration."""
+    """One pose at a time (no batch axis): the same answers as the enumeration."""
     W, f = cogiro[0][:400], cogiro[1][:400]
     rng = np.random.default_rng(11)
     lo = rng.uniform(50.0, 700.0, (len(W), 8))
@@ -501,15 +501,27 @@ def test_batch_equals_loop(cogiro, method, batch):
         assert res.message(index) == one.message()
 
 
-def test_large_batch_equals_small_blocks(cogiro):
-    """The vectorised QR (big blocks) and LAPACK's (small ones) give the same answers."""
-    W, f = cogiro
-    big = distribute(W, f, LOWER, UPPER)
-    small = [distribute(W[s : s + 20], f[s : s + 20], LOWER, UPPER) for s in range(0, 200, 20)]
-    np.testing.assert_allclose(
-        big.tensions[:200], np.concatenate([r.tensions for r in small]), atol=1e-9
-    )
-    np.testing.assert_allclose(big.N[:200], np.concatenate([r.N for r in small]), atol=1e-12)
+@pytest.mark.parametrize("method", METHODS)
+def test_a_batch_on_threads_equals_small_calls(cogiro, method, monkeypatch):
+    """A batch larger than a chunk runs on threads, chunk by chunk: the same numbers, bit for
+    bit, as calls of a few poses (and feasible's chunks as well)."""
+    from cablesag import _batching
+
+    W, f = cogiro[0][:300], cogiro[1][:300]
+    up = np.random.default_rng(9).uniform(1500.0, 5000.0, (300, 8))
+    monkeypatch.setattr(_batching, "CHUNK", 32)
+    big = distribute(W, f, LOWER, up, method=method)
+    ok, margin = feasible(W, f, LOWER, up, margin=True)
+    monkeypatch.undo()
+    small = [distribute(W[s : s + 20], f[s : s + 20], LOWER, up[s : s + 20], method=method)
+             for s in range(0, 300, 20)]  # fmt: skip
+    for field in ("tensions", "status", "t_p", "N", "lam"):
+        np.testing.assert_array_equal(
+            getattr(big, field), np.concatenate([getattr(r, field) for r in small])
+        )
+    ok_1, margin_1 = feasible(W, f, LOWER, up, margin=True)
+    np.testing.assert_array_equal(ok, ok_1)
+    np.testing.assert_array_equal(margin, margin_1)
 
 
 def test_bounds_broadcast_against_poses(cogiro):
@@ -592,3 +604,60 @@ def test_feasible_margin_where_W_is_rank_deficient(cogiro):
     lo, up = np.full(8, LOWER), np.full(8, UPPER)
     np.testing.assert_allclose(margin[0], _margin(W[0], f[0], lo, up), rtol=1e-7)
     assert margin[1] == -np.inf
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_empty_batches_give_empty_results(cogiro, method):
+    W, f = np.zeros((0, 6, 8)), np.zeros((0, 6))
+    res = distribute(W, f, LOWER, UPPER, method=method)
+    assert res.tensions.shape == (0, 8) and res.success.shape == res.status.shape == (0,)
+    assert res.N.shape == (0, 8, 2) and res.lam.shape == (0, 2)
+    assert res.message  # no pose to describe, but the result is whole
+    ok, margin = feasible(W, f, LOWER, UPPER, margin=True)
+    assert ok.shape == margin.shape == (0,)
+    t_p, N, full = null_space(W, f)
+    assert t_p.shape == (0, 8) and N.shape == (0, 8, 2) and full.shape == (0,)
+    # Empty along another axis of the batch, and a single W over no right-hand sides.
+    assert distribute(cogiro[0][0], np.zeros((3, 0, 6)), LOWER, UPPER).tensions.shape == (3, 0, 8)
+    assert feasible(np.zeros((2, 0, 6, 9)), np.zeros(6), LOWER, UPPER).shape == (2, 0)
+
+
+@pytest.mark.parametrize("m", [6, 7, 8])
+def test_feasible_agrees_with_highs_on_random_systems(m):
+    """Random matrices (not wrench matrices), right-hand sides inside and outside the range."""
+    rng = np.random.default_rng(100 + m)
+    n = 200
+    A = rng.normal(size=(n, 6, m))
+    t_in = rng.uniform(1.0, 4.0, (n, m))
+    f = np.where(
+        np.arange(n)[:, None] % 2 == 0,
+        np.einsum("nij,nj->ni", A, t_in),
+        rng.normal(scale=8.0, size=(n, 6)),
+    )
+    lower, upper = np.full(m, 1.0), np.full(m, 4.0)
+    ref = np.array([_margin(A[i], f[i], lower, upper) for i in range(n)])
+    ok, margin = feasible(A, f, lower, upper, margin=True)
+    np.testing.assert_array_equal(ok, ref > 0)
+    # The shortcut (an explicit solution well inside the bounds) gives the same answer.
+    np.testing.assert_array_equal(feasible(A, f, lower, upper), ref > 0)
+    assert ok.any() and not ok.all()
+    np.testing.assert_allclose(margin, ref, rtol=1e-7, atol=1e-9)
+
+
+def test_feasible_with_dependent_columns_and_a_singular_matrix():
+    """Two parallel cables (W keeps rank 6) need no special care; rank 5 goes to HiGHS."""
+    rng = np.random.default_rng(12)
+    n = 60
+    A = rng.normal(size=(n, 6, 8))
+    A[: n // 2, :, 1] = 2.0 * A[: n // 2, :, 0]
+    A[n // 2 :, 5] = A[n // 2 :, 4]  # rank 5: the last rows repeat
+    t_in = rng.uniform(1.0, 4.0, (n, 8))
+    f = np.einsum("nij,nj->ni", A, t_in) + rng.normal(scale=0.5, size=(n, 6))
+    lower, upper = np.full(8, 1.0), np.full(8, 4.0)
+    got = feasible(A, f, lower, upper)
+    for i in range(n):
+        res = linprog(np.zeros(8), A_eq=A[i], b_eq=f[i], bounds=(1.0, 4.0), method="highs")
+        assert got[i] == (res.status == 0), i
+    _, _, full = null_space(A, f)
+    np.testing.assert_array_equal(full, np.arange(n) < n // 2)
+    assert got[: n // 2].any() and not got[: n // 2].all()

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 import cablesag
-from cablesag import geometry as geo
 from cablesag.statics import distribution
-from cablesag.workspace import Grid, compute_workspace, kernel, wrench_feasible
+from cablesag.workspace import Grid, compute_workspace, wrench_feasible
 
 MASS = 500.0  # [kg], the paper's trajectory load: both feasible and infeasible points abound
 
@@ -58,51 +57,6 @@ def test_chebyshev_margin_matches_the_lp_optimum(cogiro, lp, rng, analysis):
     assert np.all(res.margins[analysis][~res.masks[analysis]] < 0)
 
 
-@pytest.mark.parametrize("m", [6, 7, 8])
-def test_batch_feasible_agrees_with_linprog_on_random_systems(lp, rng, m):
-    n = 200
-    A = rng.normal(size=(n, 6, m))
-    t_in = rng.uniform(1.0, 4.0, (n, m))
-    # Half the right-hand sides come from tensions inside [1, 4], half are random.
-    f = np.where(
-        np.arange(n)[:, None] % 2 == 0,
-        np.einsum("nij,nj->ni", A, t_in),
-        rng.normal(scale=8.0, size=(n, 6)),
-    )
-    lower, upper = np.full(m, 1.0), np.full(m, 4.0)
-    basis = distribution.batch_null_space(A.transpose(1, 2, 0), f.T[:, None, :])
-    singular = basis.singular
-    got = distribution.batch_feasible(basis, lower[:, None], upper[:, None], margin=True)
-    ref = np.array([lp["feasible"](A[i], f[i], lower, upper) for i in range(n)])
-    np.testing.assert_array_equal(got.feasible, ref)
-    # The shortcut (an explicit solution well inside the bounds) gives the same answer.
-    quick = distribution.batch_feasible(basis, lower[:, None], upper[:, None])
-    np.testing.assert_array_equal(quick.feasible, ref)
-    assert not singular.any()
-    assert ref.any() and not ref.all()
-    margins = np.array([lp["margin"](A[i], f[i], lower, upper) for i in range(40)])
-    np.testing.assert_allclose(got.margin[:40], margins, rtol=1e-7, atol=1e-9)
-
-
-def test_batch_feasible_handles_a_dependent_basis_and_a_singular_matrix(lp, rng):
-    n = 60
-    A = rng.normal(size=(n, 6, 8))
-    # Cables 0 and 1 parallel: the LU basis (first six columns) is singular, W is not.
-    A[: n // 2, :, 1] = 2.0 * A[: n // 2, :, 0]
-    # Rank 5: the last rows of the matrix repeat.
-    A[n // 2 :, 5] = A[n // 2 :, 4]
-    t_in = rng.uniform(1.0, 4.0, (n, 8))
-    f = np.einsum("nij,nj->ni", A, t_in) + rng.normal(scale=0.5, size=(n, 6))
-    basis = distribution.batch_null_space(A.transpose(1, 2, 0), f.T[:, None, :])
-    singular = basis.singular
-    lower, upper = np.full((8, 1), 1.0), np.full((8, 1), 4.0)
-    got = distribution.batch_feasible(basis, lower, upper, excluded=singular)
-    np.testing.assert_array_equal(singular, np.arange(n) >= n // 2)
-    ref = np.array([lp["feasible"](A[i], f[i], lower[:, 0], upper[:, 0]) for i in range(n // 2)])
-    np.testing.assert_array_equal(got.feasible[: n // 2], ref)
-    assert not got.feasible[n // 2 :].any()
-
-
 def test_same_mask_as_the_tension_distribution_module(cogiro, lp, rng):
     com = rng.uniform([-7, -5, 0], [7, 5, 5], (3000, 3))
     for analysis in ("massless", "simplified"):
@@ -112,39 +66,19 @@ def test_same_mask_as_the_tension_distribution_module(cogiro, lp, rng):
         np.testing.assert_array_equal(got, ref)
 
 
-def test_geometry_of_the_hot_path_equals_cablesag_geometry(cogiro, lp, rng):
-    com = rng.uniform([-6, -4, 0.5], [6, 4, 4], (50, 3))
+@pytest.mark.parametrize("analysis", ["massless", "simplified"])
+def test_masks_and_margins_at_an_orientation_equal_linprog(cogiro, lp, rng, analysis):
+    """The compiled sweep builds its own chords and systems: at a tilted, turned platform they
+    give linprog's answers on the reference system (built from the glossary's formulas)."""
+    com = rng.uniform([-6, -4, 0.5], [6, 4, 4], (120, 3))
     euler = np.array([0.1, -0.2, 0.3])
-    R = geo.rotation_from_euler(euler)
-    cab = kernel.CableArrays.build(cogiro.anchors, cogiro.attachments, R, com - R @ cogiro.com)
-    wrench = geo.external_wrench(cogiro, euler, mass=MASS)[None]
-    for analysis in ("massless", "simplified"):
-        A_ref, f_ref, g = lp["system"](cogiro, com, analysis=analysis, euler=euler, mass=MASS)
-        if analysis == "massless":
-            A, f = kernel.massless_system(cab, wrench)
-        else:
-            A, f, vertical = kernel.simplified_system(cogiro, cab, wrench)
-            assert not vertical.any()
-        np.testing.assert_allclose(A.transpose(2, 0, 1), A_ref, rtol=1e-12, atol=1e-12)
-        np.testing.assert_allclose(f[:, 0, :].T, f_ref, rtol=1e-12, atol=1e-9)
-    np.testing.assert_allclose(cab.x_b.T, g.x_b, rtol=1e-13)
-    np.testing.assert_allclose(cab.z_b.T, g.z_b, rtol=1e-13, atol=1e-13)
-
-
-def test_simplified_equilibrium_holds_with_the_paper_cable_forces(cogiro, rng):
-    """At tensions H solving eq. 23, the forces f_i = -(H_i h_i + V_i e_z), V of eq. 20, balance."""
-    com = rng.uniform([-3, -2, 1], [3, 2, 3], (20, 3))
-    R = np.eye(3)
-    cab = kernel.CableArrays.build(cogiro.anchors, cogiro.attachments, R, com - cogiro.com)
-    w_ext = geo.external_wrench(cogiro, mass=MASS)
-    A, f, _ = kernel.simplified_system(cogiro, cab, w_ext[None])
-    H = np.linalg.lstsq(A[:, :, 0], f[:, 0, 0], rcond=None)[0]
-    g = geo.cable_geometry(cogiro, com[0] - cogiro.com)
-    V = H * g.z_b / g.x_b + 0.5 * cogiro.w * g.L
-    forces = -(H[:, None] * g.h)
-    forces[:, 2] -= V
-    total = np.concatenate([forces.sum(axis=0), np.cross(g.Rb, forces).sum(axis=0)]) + w_ext
-    np.testing.assert_allclose(total, 0.0, atol=1e-8 * MASS * 9.81)
+    res = compute_workspace(cogiro, com, euler=euler, mass=MASS)
+    A, f, _ = lp["system"](cogiro, com, analysis=analysis, euler=euler, mass=MASS)
+    lo, up = cogiro.tension_min, cogiro.tension_max
+    ref = np.array([lp["margin"](A[i], f[i], lo, up) for i in range(len(com))])
+    np.testing.assert_allclose(res.margins[analysis], ref, rtol=1e-7, atol=1e-6)
+    np.testing.assert_array_equal(res.masks[analysis], ref > 0)
+    assert res.masks[analysis].any() and not res.masks[analysis].all()
 
 
 @pytest.mark.parametrize("analysis", ["massless", "simplified"])
@@ -235,6 +169,9 @@ def test_shapes_threads_and_chunks_do_not_change_the_answer(cogiro, rng):
     single = wrench_feasible(cogiro, com[0, 0, 7], mass=MASS)
     assert single.shape == () and bool(single) == ref[7]
     assert wrench_feasible(cogiro, np.zeros((0, 3))).shape == (0,)
+    empty = compute_workspace(cogiro, np.zeros((0, 3)), mass=MASS)
+    assert empty.size == 0 and empty.masks["valid"].shape == empty.margins["valid"].shape == (0,)
+    assert empty.summary()["count"] == {"massless": 0, "simplified": 0, "valid": 0}
 
 
 def test_default_mass_is_the_platform_and_a_heavier_load_shrinks_the_region(cogiro, rng):

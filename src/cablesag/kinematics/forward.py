@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
+from cablesag._core import geometry as core_geometry
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -272,8 +273,10 @@ class _Equations:
         """
         K = len(q)
         position, euler = q[:, :3], q[:, 3:]
-        R = geometry._rotation_from_euler(euler)
-        Rb, _, _, x_b, z_b, L, h = geometry._chords(self.anchors, self.attachments, position, R)
+        R = core_geometry.rotation_from_euler_batch(np.ascontiguousarray(euler))
+        Rb, _, _, h, x_b, z_b, L, _, _ = core_geometry.chords_batch(
+            self.anchors[None], self.attachments, np.ascontiguousarray(position), R
+        )
         L0 = self.L0[index]
         with np.errstate(all="ignore"):
             H, V, dH_dx, dH_dz, dV_dx, dV_dz, cables_ok = self._cables(x_b, z_b, L, L0, warm)
@@ -298,7 +301,7 @@ class _Equations:
         Kc[..., :2, 2] = dH_dz[..., None] * hxy
         Kc[..., 2, :2] = dV_dx[..., None] * hxy
         Kc[..., 2, 2] = dV_dz
-        E = geometry._euler_rate_matrix(euler)  # (K, 3, 3)
+        E = core_geometry.euler_rate_matrix_batch(np.ascontiguousarray(euler))  # (K, 3, 3)
         r, J = self._assemble(f, Kc, Rb, Rc, E, index)
         return _State(
             r=r,
@@ -333,8 +336,8 @@ class _Equations:
         r = np.empty((K, 6))
         r[:, :3] = f.sum(axis=1)
         r[:, 3:] = (skew_Rb @ f[..., None])[..., 0].sum(axis=1)
-        r += geometry._external_wrench(
-            Rc, weight, None if self.applied is None else self.applied[index]
+        r += core_geometry.external_wrench_batch(
+            Rc, weight, np.zeros((1, 6)) if self.applied is None else self.applied[index]
         )
         # dB_i/dq = [I, -[Rb_i]x E] and df_i/dq = -K_i dB_i/dq; the wrench of f_i is
         # [f_i; [Rb_i]x f_i], whose moment also turns with Rb_i: d/dq = -[f_i]x dRb_i/dq. So
@@ -363,7 +366,7 @@ class _Equations:
         is never singular. Poses whose step is not finite, or larger than a tenth of
         ``step_limit`` or 0.1 rad, are kept.
         """
-        R = geometry._rotation_from_euler(q[:, 3:])
+        R = core_geometry.rotation_from_euler_batch(np.ascontiguousarray(q[:, 3:]))
         Rb = self.attachments @ np.swapaxes(R, -1, -2)
         d = self.anchors - (q[:, None, :3] + Rb)  # B_i -> A_i
         L = np.sqrt(np.einsum("kmi,kmi->km", d, d))
@@ -376,7 +379,7 @@ class _Equations:
         Kc[..., 0, 0] += t_l
         Kc[..., 1, 1] += t_l
         Kc[..., 2, 2] += t_l
-        E = geometry._euler_rate_matrix(q[:, 3:])
+        E = core_geometry.euler_rate_matrix_batch(np.ascontiguousarray(q[:, 3:]))
         r, J = self._assemble(T[..., None] * u, Kc, Rb, R @ self.c, E, _ALL)
         step = _solve(J, -r)
         size = _MAX.reduce(np.abs(step) * np.array([10.0 / step_limit] * 3 + [10.0] * 3), axis=-1)
@@ -585,7 +588,8 @@ def _straight_cable_pose(
     eye = np.eye(6)
 
     def chords(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        Rb = attachments @ np.swapaxes(geometry._rotation_from_euler(q[:, 3:]), -1, -2)
+        R = core_geometry.rotation_from_euler_batch(np.ascontiguousarray(q[:, 3:]))
+        Rb = attachments @ np.swapaxes(R, -1, -2)
         d = anchors - (q[:, None, :3] + Rb)
         L = np.sqrt(np.einsum("kmi,kmi->km", d, d))
         return L - L0, d / np.maximum(L, 1e-300)[..., None], Rb
@@ -596,7 +600,7 @@ def _straight_cable_pose(
     lam = np.full(len(q), 1e-3)
     last = np.full(len(q), np.nan)  # size of the last accepted step [-] (none yet)
     for _ in range(iterations):
-        E = geometry._euler_rate_matrix(q[:, 3:])
+        E = core_geometry.euler_rate_matrix_batch(np.ascontiguousarray(q[:, 3:]))
         # d|A - B|/dq = -u^T dB/dq with dB/dq = [I, -[Rb]x E].
         Je = np.einsum("kmi,kmij->kmj", u, _skew(Rb) @ E[:, None])
         Jc = np.concatenate([-u, Je], axis=-1)  # (K, m, 6)
@@ -983,7 +987,8 @@ def _result(
     euler = q[:, 3:]
     inside = (np.abs(euler) < [np.pi, 0.5 * np.pi - 1e-6, np.pi]) | (euler == np.pi)
     if np.count_nonzero(inside) < inside.size:
-        euler = geometry._euler_from_rotation(geometry._rotation_from_euler(euler))
+        R = core_geometry.rotation_from_euler_batch(np.ascontiguousarray(euler))
+        euler = core_geometry.euler_from_rotation_batch(R)
     return ForwardStaticsResult(
         position=shape(q[:, :3], 3),
         euler=shape(euler, 3),

@@ -41,7 +41,7 @@ from numpy.typing import ArrayLike
 from cablesag import cables
 from cablesag._validation import FloatArray, check_choice
 from cablesag.cables import hefty as _hefty
-from cablesag.statics import analysis as _analysis
+from cablesag.statics import analysis as static_analysis
 from cablesag.statics.analysis import StaticsResult
 
 __all__ = [
@@ -186,50 +186,71 @@ def _feeding_analysis(model: str, analysis: str) -> str:
     return analysis
 
 
+# Poses per block of the cable models' inverses: their temporaries stay this size, so that the
+# memory of a large batch is its result and little more.
+IK_BLOCK = 16384
+
+
 @dataclass(frozen=True, eq=False)
 class _Feed:
-    """What every model fed by one static analysis shares: the forces of its feasible poses
-    as the models' kernels take them, and nu (the same H and span for every model)."""
+    """What every model fed by one static analysis shares: its flat results, and nu (the same
+    H and span for every model)."""
 
     robot: Any
     flat: dict[str, Any]
     statics: StaticsResult
-    shape: tuple[int, ...]  # batch shape of the poses
-    ok: np.ndarray  # (n,) the poses the models solve
-    everywhere: bool  # ok at every pose
-    args: tuple[FloatArray, ...]  # x_b, z_b, H, EA, w of the poses solved, one shape
-    checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
+    x_b: FloatArray  # (n, m)
+    z_b: FloatArray  # (n, m)
     nu: FloatArray  # (..., m)
     nu_max: FloatArray  # (...)
-    hefty: dict[int, cables.InverseResult]  # the hefty orders' inverses once computed
 
     @classmethod
-    def of(cls, robot: Any, g: Any, flat: dict[str, Any], statics: StaticsResult) -> _Feed:
+    def of(cls, robot: Any, solved: static_analysis.Statics, name: str) -> _Feed:
+        flat = solved.fields[name]
+        statics = solved.result(name)
         shape = statics.feasible.shape
-        x_b, z_b, H = g.x_b, g.z_b, flat["H"]
-        ok = np.asarray(flat["feasible"], dtype=bool)
-        everywhere = bool(ok.all())
-        if not everywhere:
-            x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
-        # The analyses give finite spans and forces, and the robot's EA and w are checked;
-        # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
-        checked = bool((x_b > 0).all() and (H > 0).all())
-        EA, w = (_analysis._expand(a, H.shape) for a in (robot.EA, robot.w))
-        nu = robot.w * g.x_b / flat["H"]
+        nu = np.multiply(robot.w, solved.x_b)
+        nu /= flat["H"]
         m = nu.shape[-1]
         return cls(
             robot=robot,
             flat=flat,
             statics=statics,
-            shape=shape,
-            ok=ok,
-            everywhere=everywhere,
-            args=(x_b, z_b, H, EA, w),
-            checked=checked,
+            x_b=solved.x_b,
+            z_b=solved.z_b,
             nu=nu.reshape(*shape, m),
             nu_max=nu.max(axis=1).reshape(shape),
-            hefty={},
         )
+
+    def block(self, start: int, stop: int) -> _Block:
+        """The forces of poses start:stop as the models' kernels take them."""
+        x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, self.flat["H"]))
+        ok = self.flat["feasible"][start:stop]
+        everywhere = bool(ok.all())
+        if not everywhere:
+            x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
+        # The analyses give finite spans and forces, and the robot's EA and w are checked;
+        # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
+        checked = bool(H.size == 0 or (x_b.min() > 0 and H.min() > 0))
+        EA, w = (_per_cable(a, H.shape) for a in (self.robot.EA, self.robot.w))
+        return _Block(self.robot, ok, everywhere, (x_b, z_b, H, EA, w), checked, {})
+
+
+def _per_cable(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
+    """Per-cable robot data (m,) in the shape (k, m) of a block's forces (a view)."""
+    return values.reshape(1, -1) if shape[0] == 1 else np.broadcast_to(values, shape)
+
+
+@dataclass(frozen=True, eq=False)
+class _Block:
+    """The forces of a block of poses as the cable models' kernels take them."""
+
+    robot: Any
+    ok: np.ndarray  # (k,) the poses the models solve
+    everywhere: bool  # ok at every pose
+    args: tuple[FloatArray, ...]  # x_b, z_b, H, EA, w of the poses solved, one shape
+    checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
+    hefty: dict[int, cables.InverseResult]  # the hefty orders' inverses once computed
 
     def inverse(self, name: str, wanted: tuple[str, ...] = ()) -> cables.InverseResult:
         """The model's inverse at the poses solved (the hefty orders among ``wanted`` at once:
@@ -249,40 +270,58 @@ class _Feed:
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
 
-def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> InverseKinematicsResult:
-    """Apply one cable model's inverse to the H of a flat statics result."""
-    statics, shape = feed.statics, feed.shape
-    n, m = feed.flat["H"].shape
-    converged = None
-    if feed.everywhere:
-        r = feed.inverse(name, wanted)
-        L0, V, tA, tB = (
-            np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
-        )
-        conv = np.asarray(r.converged, dtype=bool)
-        if not conv.all():
-            converged = np.asarray(conv.all(axis=-1), dtype=bool)
-    else:
-        L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
-        converged = np.ones(n, dtype=bool)
-        ok = feed.ok
-        if ok.any():
-            r = feed.inverse(name, wanted)
-            L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
-            converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
+@dataclass(frozen=True, eq=False)
+class _Lengths:
+    """One model's lengths and forces at every pose, filled block by block (flat)."""
+
+    L0: FloatArray  # (n, m)
+    V: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+    converged: np.ndarray  # (n,)
+
+    @classmethod
+    def empty(cls, n: int, m: int) -> _Lengths:
+        """NaN everywhere (the poses no model solves keep it), converged everywhere."""
+        L0, V, tension_A, tension_B = np.full((4, n, m), np.nan)
+        return cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool))
+
+    def fill(self, start: int, stop: int, block: _Block, r: cables.InverseResult) -> None:
+        """Store a block's inverse (NaN at the poses it did not solve)."""
+        conv = np.asarray(r.converged, dtype=bool).all(axis=-1)
+        fields = (self.L0, self.V, self.tension_A, self.tension_B)
+        values = (r.L0, r.V, r.tension_A, r.tension_B)
+        if block.everywhere:
+            for arr, value in zip(fields, values, strict=True):
+                arr[start:stop] = value
+            self.converged[start:stop] = conv
+            return
+        idx = start + np.flatnonzero(block.ok)
+        for arr, value in zip(fields, values, strict=True):
+            arr[idx] = value
+        self.converged[idx] = conv
+
+
+def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematicsResult:
+    """One cable model's result from its lengths and the statics that fed it."""
+    statics = feed.statics
+    shape = statics.feasible.shape
+    m = lengths.L0.shape[1]
+    L0, V, tA, tB = lengths.L0, lengths.V, lengths.tension_A, lengths.tension_B
     feasible = statics.feasible
     reason = statics.reason
-    if converged is not None and not converged.all():
+    converged = lengths.converged
+    if not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged
-        L0, V, tA, tB = (np.array(a) for a in (L0, V, tA, tB))
         for arr in (L0, V, tA, tB):
             arr[bad] = np.nan
         feasible = feasible & ~bad.reshape(shape)
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
         text[bad] = f"the {name} inverse did not converge"
         reason = text.astype(str).reshape(shape)
-    eta = np.maximum(tA, tB) / feed.robot.EA
+    eta = np.maximum(tA, tB)
+    eta /= feed.robot.EA
     per_cable = (*shape, m)
     return InverseKinematicsResult(
         model=name,
@@ -305,9 +344,13 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
     """One CableModelValidityWarning naming the models and how far they went."""
     # One comparison over every model's maxima (NaN, at infeasible poses, compares False).
-    maxima = [(r.nu_max.reshape(-1), r.eta_max.reshape(-1)) for r in results.values()]
-    nu_all, eta_all = (np.concatenate(a) for a in zip(*maxima, strict=True))
-    if not ((nu_all > nu_warn).any() or (eta_all > eta_warn).any()):
+    if len(results) == 1:
+        (r,) = results.values()
+        nu_all, eta_all = r.nu_max, r.eta_max
+    else:
+        maxima = [(r.nu_max.reshape(-1), r.eta_max.reshape(-1)) for r in results.values()]
+        nu_all, eta_all = (np.concatenate(a) for a in zip(*maxima, strict=True))
+    if not (np.any(nu_all > nu_warn) or np.any(eta_all > eta_warn)):
         return
     parts = []
     for label, field, limit in (("nu_max", "nu_max", nu_warn), ("eta_max", "eta_max", eta_warn)):
@@ -407,15 +450,24 @@ def inverse_kinematics(
     nu_warn = _threshold("nu_warn", nu_warn)
     eta_warn = _threshold("eta_warn", eta_warn)
     wanted = names if model == "all" else (model,)
-    poses = _analysis._resolve(
-        robot, com, position, euler, mass, applied, analysis=analysis, method=method, bounds=bounds
-    )
-    g = poses.geometry
+    static_analysis.check_options(analysis, method, bounds)
+    poses = static_analysis.prepare_poses(robot, com, position, euler, mass, applied)
     feeds = {name: _feeding_analysis(name, analysis) for name in wanted}
-    needed = tuple(a for a in _analysis.ANALYSES if a in feeds.values())
-    flats = _analysis._solve(robot, poses, needed, method, bounds)
-    fed = {a: _Feed.of(robot, g, flat, _analysis._finish(poses, flat)) for a, flat in flats.items()}
-    results = {name: _model_result(name, fed[feeds[name]], wanted) for name in wanted}
+    needed = tuple(a for a in static_analysis.ANALYSES if a in feeds.values())
+    solved = static_analysis.solve(robot, poses, needed, method, bounds)
+    fed = {a: _Feed.of(robot, solved, a) for a in needed}
+    n, m = poses.n, robot.m
+    lengths = {name: _Lengths.empty(n, m) for name in wanted}
+    for start in range(0, n, IK_BLOCK):
+        stop = min(start + IK_BLOCK, n)
+        for a, feed in fed.items():
+            block = feed.block(start, stop)
+            if not block.ok.any():
+                continue
+            for name in wanted:
+                if feeds[name] == a:
+                    lengths[name].fill(start, stop, block, block.inverse(name, wanted))
+    results = {name: _model_result(name, fed[feeds[name]], lengths[name]) for name in wanted}
     _warn(results, nu_warn, eta_warn)
     if model == "all":
         return InverseKinematicsSet(results)

@@ -24,7 +24,13 @@ Three ways to find cable forces that hold the platform, from the crudest to the 
     part changes.  That leaves a square 6 x 6 Newton system in the row-space coordinates.  The
     bounds are checked again on the exact forces.
 
-Everything is vectorised over a batch of poses: no Python loop over poses in the hot path.
+The massless and simplified analyses run in the compiled core (``cablesag._core.statics``),
+one pose at a time, on threads for large batches; the exact analysis' Newton runs on their
+results in blocks of poses, so that memory stays flat whatever the batch size.
+
+Internal interface (``kinematics.inverse`` builds on it): `check_options`, `prepare_poses`
+(a validated, flat `Poses`), `solve` (the analyses of a `Poses`, flat, as a `Statics`) and
+`Statics.result`.
 """
 
 from __future__ import annotations
@@ -36,7 +42,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import cables, geometry
+from cablesag import _batching, cables
+from cablesag._core import statics as core
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -44,7 +51,7 @@ from cablesag._validation import (
     require_positive,
     require_shape,
 )
-from cablesag.geometry import wrench_matrix
+from cablesag.geometry import on_exit_point_message, wrench_matrix
 from cablesag.statics import distribution
 
 __all__ = [
@@ -63,9 +70,9 @@ METHODS = distribution.METHODS
 BOUNDS = ("H", "tension_B")
 
 # Status codes of StaticsResult.status (the reason text says more).
-STATUS_OK = 0
-STATUS_DISTRIBUTION_FAILED = 1
-STATUS_VERTICAL_CABLE = 2
+STATUS_OK = core.OK
+STATUS_DISTRIBUTION_FAILED = core.DISTRIBUTION_FAILED
+STATUS_VERTICAL_CABLE = core.VERTICAL_CABLE
 STATUS_NOT_CONVERGED = 3
 STATUS_BOUND_VIOLATED = 4
 STATUS_NO_START = 5
@@ -73,7 +80,12 @@ STATUS_NO_START = 5
 _EXACT_MAX_ITER = 30
 _EXACT_RTOL = 1e-12  # residual tolerance, relative to the external force or the largest H
 _BOUND_RTOL = 1e-9  # slack on the bounds re-checked after the exact solve, relative
-X_B_MIN = 1e-9  # [m] below this span a cable counts as vertical (L / x_b breaks down)
+X_B_MIN = core.X_B_MIN  # [m] below this span a cable counts as vertical (L / x_b breaks down)
+# Poses per block of the exact analysis (its Newton works on numpy arrays of the block).
+EXACT_BLOCK = 4096
+
+_ANALYSIS_CODES = {"massless": core.MASSLESS, "simplified": core.SIMPLIFIED}
+_BOUNDS_CODES = {"H": core.BOUNDS_H, "tension_B": core.BOUNDS_TENSION_B}
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,19 +157,76 @@ class StaticsResult:
 
 
 # --------------------------------------------------------------------------------------------
-# Inputs
+# Inputs (internal interface)
 
 
 @dataclass(frozen=True, eq=False)
-class _Poses:
-    """A validated, flattened batch of poses with its geometry (internal)."""
+class Poses:
+    """A validated batch of poses, flat: what `prepare_poses` makes of a public call's inputs.
 
-    shape: tuple[int, ...]  # batch shape to restore
-    position: FloatArray  # (N, 3)
-    euler: FloatArray  # (N, 3)
-    geometry: Any  # geometry.cable_geometry result, arrays (N, m, ...)
-    W: FloatArray  # (N, 6, m)
-    w_ext: FloatArray  # (N, 6)
+    Each input has 1 row (shared by every pose: one orientation or mass is never copied) or
+    ``n`` rows.
+
+    Attributes
+    ----------
+    shape : tuple of int
+        Batch shape of the call (``n`` its size).
+    n : int
+        Number of poses.
+    point : ndarray, shape (1 or n, 3)
+        Centre of mass (``from_com``) or platform origin [m], world frame.
+    from_com : bool
+        ``point`` is the centre of mass.
+    euler : ndarray, shape (1 or n, 3)
+        Intrinsic X-Y-Z Euler angles [rad].
+    weight : ndarray, shape (1 or n,)
+        Vertical force of gravity on the total moving mass, -M g [N].
+    applied : ndarray, shape (1 or n, 6)
+        Wrench applied besides gravity [N, N m], moments about the platform origin.
+    """
+
+    shape: tuple[int, ...]
+    n: int
+    point: FloatArray
+    from_com: bool
+    euler: FloatArray
+    weight: FloatArray
+    applied: FloatArray
+
+    def part(self, start: int, stop: int) -> Poses:
+        """Poses start:stop, as a flat batch of their own."""
+        if start == 0 and stop == self.n:
+            return self
+        rows = _batching.rows
+        return Poses(
+            shape=(stop - start,),
+            n=stop - start,
+            point=rows(self.point, start, stop),
+            from_com=self.from_com,
+            euler=rows(self.euler, start, stop),
+            weight=rows(self.weight, start, stop),
+            applied=rows(self.applied, start, stop),
+        )
+
+    def args(self, robot: Any) -> tuple[Any, ...]:
+        """The pose arguments of the core's batch kernels (exits to applied)."""
+        return (
+            np.ascontiguousarray(robot.anchors)[None],
+            np.ascontiguousarray(robot.attachments),
+            np.ascontiguousarray(robot.com, dtype=np.float64),
+            self.point,
+            self.from_com,
+            self.euler,
+            self.weight,
+            self.applied,
+        )
+
+
+def check_options(analysis: str, method: str, bounds: str) -> None:
+    """Refuse an unknown analysis, tension distribution method or bounds."""
+    check_choice("analysis", analysis, ANALYSES)
+    check_choice("method", method, METHODS)
+    check_choice("bounds", bounds, BOUNDS)
 
 
 def _vector3(name: str, value: ArrayLike, unit: str) -> FloatArray:
@@ -166,34 +235,15 @@ def _vector3(name: str, value: ArrayLike, unit: str) -> FloatArray:
     return arr
 
 
-def _resolve(
+def prepare_poses(
     robot: Any,
     com: ArrayLike | None,
     position: ArrayLike | None,
     euler: ArrayLike,
     mass: ArrayLike | None,
     applied: ArrayLike | None,
-    *,
-    analysis: str,
-    method: str,
-    bounds: str,
-) -> _Poses:
-    """Check the options and the poses of a public call once; the rest runs without checks."""
-    check_choice("analysis", analysis, ANALYSES)
-    check_choice("method", method, METHODS)
-    check_choice("bounds", bounds, BOUNDS)
-    return _prepare(robot, com, position, euler, mass, applied)
-
-
-def _prepare(
-    robot: Any,
-    com: ArrayLike | None,
-    position: ArrayLike | None,
-    euler: ArrayLike,
-    mass: ArrayLike | None,
-    applied: ArrayLike | None,
-) -> _Poses:
-    """Validate a batch of poses, flatten it to (N, ...) and compute its geometry."""
+) -> Poses:
+    """Validate a public call's poses once (the rest runs without checks) and flatten them."""
     if (com is None) == (position is None):
         raise ValueError(
             "give exactly one of com (centre of mass [m]) or position (platform origin [m]), "
@@ -201,204 +251,238 @@ def _prepare(
         )
     given, value = ("com", com) if com is not None else ("position", position)
     assert value is not None
-    point = _vector3(given, value, "m")
-    angles = _vector3("euler", euler, "rad")
-    parts: dict[str, tuple[int, ...]] = {given: point.shape[:-1], "euler": angles.shape[:-1]}
-    mass_arr = None
+    named: dict[str, tuple[np.ndarray, int]] = {
+        given: (_vector3(given, value, "m"), 1),
+        "euler": (_vector3("euler", euler, "rad"), 1),
+    }
     if mass is not None:
         mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
-        parts["mass"] = mass_arr.shape
-    applied_arr = None
+    else:
+        mass_arr = np.asarray(float(robot.mass))
+    named["mass"] = (-robot.gravity * mass_arr, 0)
     if applied is not None:
         applied_arr = as_float_array("applied", applied, unit="N, N m")
         require_shape("applied", applied_arr, (6,), what="force [N] and moment [N m]")
-        parts["applied"] = applied_arr.shape[:-1]
-    shapes = set(parts.values())
+    else:
+        applied_arr = np.zeros(6)
+    named["applied"] = (applied_arr, 1)
     try:
-        shape = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*parts.values())
+        shape, (point, angles, weight, wrench) = _batching.flat_rows(named)
     except ValueError as exc:
-        listed = ", ".join(f"{k} batch {v}" for k, v in parts.items())
+        listed = ", ".join(
+            f"{k} batch {a.shape[: a.ndim - t]}"
+            for k, (a, t) in named.items()
+            if k != "applied" or applied is not None
+        )
         raise ValueError(f"pose inputs do not broadcast together: {listed}") from exc
-    n = math.prod(shape)
-    point = _flatten(point, shape, n, (3,), keep_single=False)
-    # A single orientation stays single: the geometry then rotates the attachments once.
-    angles = _flatten(angles, shape, n, (3,))
-    if mass_arr is not None:
-        mass_arr = _flatten(mass_arr, shape, n, ())
-    if applied_arr is not None:
-        applied_arr = _flatten(applied_arr, shape, n, (6,))
-    # The checked inputs go to geometry's check-free kernels: one rotation, R c once.
-    R = geometry._rotation_from_euler(angles)
-    rc = R @ robot.com
-    origin = point - rc if com is not None else point
-    g = _geometry(robot, origin, angles, R)
-    W = geometry.wrench_matrix(g)
-    weight = -robot.gravity * (robot.mass if mass_arr is None else mass_arr)
-    w_ext = geometry._external_wrench(rc, weight, applied_arr)
-    return _Poses(tuple(shape), origin, _expand(angles, (n, 3)), g, W, _expand(w_ext, (n, 6)))
-
-
-def _geometry(robot: Any, origin: FloatArray, euler: FloatArray, R: FloatArray) -> Any:
-    """`geometry.cable_geometry` of checked poses (origin (N, 3), R (3, 3) or (N, 3, 3))."""
-    Rb, B, AB, x_b, z_b, L, h = geometry._chords(robot.anchors, robot.attachments, origin, R)
-    if not np.all(L > 0):
-        geometry.cable_geometry(robot, origin, euler)  # raises its error naming the cable
-    u = AB  # a fresh buffer: u = (A - B) / L
-    np.divide(u, -L[..., None], out=u)
-    n, m = L.shape
-    return geometry.CableGeometry(
-        R=_expand(R, (n, 3, 3)),
-        position=origin,
-        A=robot.anchors,
-        B=B,
-        Rb=_expand(Rb, (n, m, 3)),
-        L=L,
-        u=u,
-        h=h,
-        x_b=x_b,
-        z_b=z_b,
-    )
-
-
-def _flatten(
-    arr: np.ndarray, shape: tuple[int, ...], n: int, tail: tuple[int, ...], keep_single: bool = True
-) -> np.ndarray:
-    """``arr`` of batch shape broadcastable to ``shape`` as (n, *tail); a single one as is."""
-    own = arr.shape[: arr.ndim - len(tail)]
-    if keep_single and own == ():
-        return arr
-    if own != shape and math.prod(own) != n:
-        arr = np.broadcast_to(arr, (*shape, *tail))
-    return arr.reshape(n, *tail)
-
-
-def _expand(arr: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """``arr`` broadcast to ``shape``; a reshaped view when no axis grows (broadcast_to costs
-    microseconds that one pose notices)."""
-    if arr.shape == shape:
-        return arr
-    if arr.size == math.prod(shape):
-        return arr.reshape(shape)
-    return np.broadcast_to(arr, shape)
+    return Poses(shape, math.prod(shape), point, com is not None, angles, weight, wrench)
 
 
 # --------------------------------------------------------------------------------------------
-# The analyses, on flattened batches
+# The analyses on flat batches (internal interface)
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """a x b on the last axis (np.cross costs tens of microseconds on small arrays)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
+@dataclass(frozen=True, eq=False)
+class Statics:
+    """Static analyses of a flat batch of poses (what `solve` returns).
+
+    Attributes
+    ----------
+    shape : tuple of int
+        Batch shape of the call.
+    position, euler : ndarray, shape (n, 3)
+        Platform origin [m] and Euler angles [rad] of every pose.
+    x_b, z_b, L : ndarray, shape (n, m)
+        Cable-plane span, height of B above A and chord [m].
+    fields : dict of str to dict
+        Per analysis, the fields of `StaticsResult` flat ((n, m) per cable, (n,) per pose).
+    """
+
+    shape: tuple[int, ...]
+    position: FloatArray
+    euler: FloatArray
+    x_b: FloatArray
+    z_b: FloatArray
+    L: FloatArray
+    fields: dict[str, dict[str, Any]]
+
+    def result(self, analysis: str) -> StaticsResult:
+        """The `StaticsResult` of one analysis, in the batch shape."""
+        shape = self.shape
+        out = self.fields[analysis]
+        m = self.x_b.shape[-1]
+
+        def per_cable(a: np.ndarray) -> np.ndarray:
+            return a if a.shape == (*shape, m) else a.reshape(*shape, m)
+
+        def per_pose(a: np.ndarray) -> np.ndarray:
+            return a if a.shape == shape else a.reshape(shape)
+
+        def per_point(a: np.ndarray) -> np.ndarray:
+            return a if a.shape == (*shape, 3) else a.reshape(*shape, 3)
+
+        return StaticsResult(
+            analysis=analysis,
+            method=out["method"],
+            bounds=out["bounds"],
+            H=per_cable(out["H"]),
+            V=per_cable(out["V"]),
+            tension_B=per_cable(out["tension_B"]),
+            tension_A=per_cable(out["tension_A"]),
+            bounded=per_cable(out["bounded"]),
+            lower=out["lower"],
+            upper=out["upper"],
+            success=per_pose(out["success"]),
+            feasible=per_pose(out["feasible"]),
+            status=per_pose(out["status"]),
+            reason=per_pose(out["reason"].astype(str)),
+            iterations=per_pose(out["iterations"]),
+            residual=per_pose(out["residual"]),
+            position=per_point(self.position),
+            euler=per_point(self.euler),
+            x_b=per_cable(self.x_b),
+            z_b=per_cable(self.z_b),
+            L=per_cable(self.L),
+        )
 
 
-def _residual(
-    h: FloatArray, Rb: FloatArray, w_ext: FloatArray, H: FloatArray, V: FloatArray
-) -> FloatArray:
-    """Platform equilibrium residual (N, 6) for cable forces f_i = -(H_i h_i + V_i e_z)."""
-    forces = -(H[..., None] * h)
-    forces[..., 2] -= V
-    out = np.empty((H.shape[0], 6))
-    out[:, :3] = forces.sum(axis=1)
-    out[:, 3:] = _cross(Rb, forces).sum(axis=1)
-    return out + w_ext
+def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, bounds: str) -> Statics:
+    """Run analyses on a flat batch of poses (options checked by `check_options`).
+
+    The massless and simplified analyses are one core call per chunk of poses (on threads);
+    the exact one starts from the simplified forces and runs in blocks of `EXACT_BLOCK`.
+    """
+    n, m = poses.n, robot.m
+    origin = np.empty((n, 3))
+    chords = np.empty((3, n, m))
+    fields: dict[str, dict[str, Any]] = {}
+    linear = [a for a in ("massless", "simplified") if a in analyses]
+    if "exact" in analyses and "simplified" not in linear:
+        linear.append("simplified")
+    for name in linear:
+        fields[name] = _linear(robot, poses, name, method, bounds, origin, chords)
+    if "exact" in analyses:
+        fields["exact"] = _exact_blocks(robot, poses, fields["simplified"], chords, bounds)
+    for out in fields.values():
+        out.setdefault("feasible", out["success"])
+        out["method"] = method
+    euler = poses.euler if len(poses.euler) == n else np.broadcast_to(poses.euler, (n, 3))
+    statics = Statics(
+        shape=poses.shape,
+        position=origin,
+        euler=euler,
+        x_b=chords[0],
+        z_b=chords[1],
+        L=chords[2],
+        fields={a: fields[a] for a in analyses},
+    )
+    return statics
 
 
-@dataclass(frozen=True)
-class _System:
-    """One linear tension distribution problem A t = rhs, lower <= t <= upper (flat batch)."""
-
-    A: FloatArray  # (N, 6, m)
-    rhs: FloatArray  # (N, 6)
-    lower: FloatArray  # (m,) or (N, m)
-    upper: FloatArray
+def _raise_on_exit_point(robot: Any, poses: Poses, pose: int, cable: int) -> None:
+    index = np.unravel_index(pose, poses.shape) if poses.shape else ()
+    raise ValueError(on_exit_point_message(robot, cable, tuple(int(i) for i in index)))
 
 
-@dataclass(frozen=True)
-class _Solved:
-    """The part of a distribution result that belongs to one system of a stacked call."""
+def _linear(
+    robot: Any,
+    poses: Poses,
+    analysis: str,
+    method: str,
+    bounds: str,
+    origin: FloatArray,
+    chords: FloatArray,
+) -> dict[str, Any]:
+    """One linear analysis of every pose (writes origin and chords too)."""
+    n, m = poses.n, robot.m
+    forces = np.empty((4, n, m))
+    codes = np.empty((4, n), dtype=np.int64)
+    reals = np.empty((3, n))
+    code = _ANALYSIS_CODES[analysis]
+    bounds_code = _BOUNDS_CODES[bounds]
+    method_code = distribution.METHOD_CODES[method]
+    robot_args = (robot.w, robot.tension_min, robot.tension_max)
+    bad = [(n, -1)]
 
-    tensions: FloatArray
-    success: np.ndarray
-    result: Any
-    offset: int
+    def part(a: int, b: int) -> None:
+        args = poses.part(a, b).args(robot)
+        if method == "qp":
+            A, rhs, lo, up = _system(robot, args, code, bounds_code, b - a)[:4]
+            qp = distribution.qp_solutions(A, rhs, lo, up, b - a)
+        else:
+            qp = distribution.no_qp(m)
+        first, cable = core.linear_analysis_batch(
+            code, method_code, bounds_code, *args, *robot_args, *qp, origin[a:b],
+            chords[:, a:b], forces[:, a:b], codes[:, a:b], reals[:, a:b],
+        )  # fmt: skip
+        if first >= 0:
+            bad.append((a + first, cable))
 
-    def message(self, i: int) -> str:
-        return str(self.result.message(self.offset + i))
-
-
-def _distribute(systems: list[_System], method: str) -> list[_Solved]:
-    """Solve several systems of the same batch in one call (the call has a fixed cost)."""
-    n, m = systems[0].A.shape[0], systems[0].A.shape[-1]
-    if method == "polygon" and m != systems[0].A.shape[1] + 2:
-        # the public function says why (it needs m = n + 2)
-        distribution.distribute(systems[0].A, systems[0].rhs, 0.0, 1.0, method=method)
-    # The systems are valid by construction: the check-free distribution, on flat arrays.
-    if len(systems) == 1:
-        s = systems[0]
-        A, rhs, lower, upper = s.A, s.rhs, _expand(s.lower, (n, m)), _expand(s.upper, (n, m))
+    # DAQP runs one pose at a time in Python: threads would only contend for the GIL.
+    _batching.run_chunks(part, n, workers=1 if method == "qp" else None)
+    first, cable = min(bad)
+    if first < n:
+        _raise_on_exit_point(robot, poses, first, cable)
+    status = codes[core.STATUS_ROW]
+    success = status == core.OK
+    H, V = forces[core.H_ROW], forces[core.V_ROW]
+    tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
+    if analysis == "massless":
+        bounded, bounds_name, prefix = tension_B, "tension", "massless tension distribution"
     else:
-        A = np.concatenate([s.A for s in systems])
-        rhs = np.concatenate([s.rhs for s in systems])
-        lower = np.concatenate([_expand(s.lower, (n, m)) for s in systems])
-        upper = np.concatenate([_expand(s.upper, (n, m)) for s in systems])
-    res = distribution._distribute(A, rhs, lower, upper, method, (A.shape[0],))
-    if len(systems) == 1:
-        return [_Solved(res.tensions, res.success, res, 0)]
-    ok = np.asarray(res.success, dtype=bool)
-    return [
-        _Solved(res.tensions[k * n : (k + 1) * n], ok[k * n : (k + 1) * n], res, k * n)
-        for k in range(len(systems))
-    ]
-
-
-def _reasons(n: int, res: _Solved, ok: np.ndarray, prefix: str) -> np.ndarray:
-    """Reason text per pose from a distribution result ("" where ``ok``)."""
+        bounded = H if bounds == "H" else tension_B
+        bounds_name, prefix = bounds, "simplified tension distribution"
     reason = np.full(n, "", dtype=object)
-    if ok.all():
-        return reason
-    for i in np.flatnonzero(~ok):
-        reason[i] = f"{prefix}: {res.message(int(i))}"
-    return reason
-
-
-def _massless_system(robot: Any, poses: _Poses) -> _System:
-    return _System(poses.W, -poses.w_ext, robot.tension_min, robot.tension_max)
-
-
-def _massless(robot: Any, poses: _Poses, res: _Solved) -> dict[str, Any]:
-    g = poses.geometry
-    ok = res.success
-    t = np.where(ok[:, None], res.tensions, np.nan)
-    H = t * g.x_b / g.L
-    V = t * g.z_b / g.L
-    n = H.shape[0]
-    status = np.where(ok, STATUS_OK, STATUS_DISTRIBUTION_FAILED)
+    for i in [] if success.all() else np.flatnonzero(~success).tolist():
+        if status[i] == core.VERTICAL_CABLE:
+            reason[i] = (
+                "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
+            )
+            continue
+        reason[i] = f"{prefix} failed: " + distribution.status_message(
+            method,
+            int(codes[core.DIST_STATUS_ROW, i]),
+            int(codes[core.CABLE_ROW, i]),
+            float(reals[core.VALUE_ROW, i]),
+            float(reals[core.BOUND_ROW, i]),
+            int(codes[core.FLAG_ROW, i]),
+        )
     return dict(
-        analysis="massless",
-        bounds="tension",
+        analysis=analysis,
+        bounds=bounds_name,
         H=H,
         V=V,
-        tension_B=t,
-        tension_A=t.copy(),
-        bounded=t,
+        tension_B=tension_B,
+        tension_A=tension_A,
+        bounded=bounded,
         lower=robot.tension_min,
         upper=robot.tension_max,
-        success=ok,
+        success=success,
         status=status,
-        reason=_reasons(n, res, ok, "massless tension distribution failed"),
+        reason=reason,
         iterations=np.zeros(n, dtype=int),
+        residual=reals[core.RESIDUAL_ROW],
     )
 
 
-def _tension_b_bounds(a: FloatArray, c: FloatArray, tension: FloatArray) -> FloatArray:
-    """Largest H >= 0 with sqrt(H^2 + (a H + c)^2) = tension (the rising branch)."""
-    k = 1.0 + a * a
-    disc = np.maximum(k * tension**2 - c * c, 0.0)
-    return np.maximum((-a * c + np.sqrt(disc)) / k, 0.0)
+def _system(
+    robot: Any, args: tuple[Any, ...], analysis: int, bounds: int, n: int
+) -> tuple[FloatArray, ...]:
+    """The core's `system_batch` of n poses: A (n, 6, m), rhs (n, 6), lo, up (n, m), vertical
+    (n,), h, Rb (n, m, 3), w_ext (n, 6)."""
+    m = robot.m
+    out = (
+        np.empty((n, 6, m)),
+        np.empty((n, 6)),
+        np.empty((n, m)),
+        np.empty((n, m)),
+        np.empty(n, dtype=bool),
+        np.empty((n, m, 3)),
+        np.empty((n, m, 3)),
+        np.empty((n, 6)),
+    )
+    core.system_batch(analysis, bounds, *args, robot.w, robot.tension_min, robot.tension_max, *out)
+    return out
 
 
 def simplified_system(
@@ -425,7 +509,7 @@ def simplified_system(
         batch shape broadcasts with that of ``geometry``.
     W : ndarray, shape (..., 6, m), optional
         The massless wrench matrix, if the caller has it (default
-        ``cablesag.geometry.wrench_matrix(geometry)``). The result keeps its memory layout.
+        ``cablesag.geometry.wrench_matrix(geometry)``).
 
     Returns
     -------
@@ -437,71 +521,14 @@ def simplified_system(
     """
     if W is None:
         W = wrench_matrix(geometry)
-    W_s, f_s, _, _ = _simplified_parts(robot, geometry, w_ext, W)
-    return W_s, f_s
-
-
-def _simplified_parts(
-    robot: Any, geometry: Any, w_ext: ArrayLike, W: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """`simplified_system`, and the spans with vertical ones at 1 m and w L / 2 it made."""
-    x_b, L, Rb = geometry.x_b, geometry.L, geometry.Rb
-    safe_x = np.where(x_b < X_B_MIN, 1.0, x_b)
-    W_s = W * (L / safe_x)[..., None, :]
-    half = 0.5 * robot.w * L  # w_i L_i / 2 [N], (..., m)
-    carried = np.zeros((*half.shape[:-1], 6))
-    carried[..., 2] = half.sum(axis=-1)
-    carried[..., 3] = (half * Rb[..., 1]).sum(axis=-1)  # Rb x e_z = (Rb_y, -Rb_x, 0)
-    carried[..., 4] = -(half * Rb[..., 0]).sum(axis=-1)
-    return W_s, carried - np.asarray(w_ext, dtype=np.float64), safe_x, half
-
-
-def _simplified_system(robot: Any, poses: _Poses, bounds: str) -> tuple[_System, dict[str, Any]]:
-    g = poses.geometry
-    A, rhs, safe_x, half = _simplified_parts(robot, g, poses.w_ext, poses.W)
-    vertical = (g.x_b < X_B_MIN).any(axis=1)
-    slope = g.z_b / safe_x
-    if bounds == "H":
-        lower, upper = robot.tension_min, robot.tension_max
-    else:
-        lower = _tension_b_bounds(slope, half, np.broadcast_to(robot.tension_min, slope.shape))
-        upper = _tension_b_bounds(slope, half, np.broadcast_to(robot.tension_max, slope.shape))
-    extra = dict(vertical=vertical, slope=slope, half=half, A=A)
-    return _System(A, rhs, lower, upper), extra
-
-
-def _simplified(robot: Any, bounds: str, res: _Solved, extra: dict[str, Any]) -> dict[str, Any]:
-    vertical, slope, half = extra["vertical"], extra["slope"], extra["half"]
-    n = slope.shape[0]
-    any_vertical = bool(vertical.any())
-    ok = res.success & ~vertical if any_vertical else res.success
-    H = res.tensions if ok.all() else np.where(ok[:, None], res.tensions, np.nan)
-    V = H * slope + half
-    tension_B = np.hypot(H, V)
-    tension_A = np.hypot(H, V - 2.0 * half)
-    status = np.where(ok, STATUS_OK, STATUS_DISTRIBUTION_FAILED)
-    reason = _reasons(n, res, res.success, "simplified tension distribution failed")
-    if any_vertical:
-        status[vertical] = STATUS_VERTICAL_CABLE
-        reason[vertical] = (
-            "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
-        )
-    return dict(
-        analysis="simplified",
-        bounds=bounds,
-        H=H,
-        V=V,
-        tension_B=tension_B,
-        tension_A=tension_A,
-        bounded=H if bounds == "H" else tension_B,
-        lower=robot.tension_min,
-        upper=robot.tension_max,
-        success=ok,
-        status=status,
-        reason=reason,
-        iterations=np.zeros(n, dtype=int),
-        _A=extra["A"],
+    W_arr = np.asarray(W, dtype=np.float64)
+    batch, (Wr, x_b, L, Rb) = _batching.flat_rows(
+        {"W": (W_arr, 2), "x_b": (geometry.x_b, 1), "L": (geometry.L, 1), "Rb": (geometry.Rb, 2)}
     )
+    W_s, carried = core.simplified_system_batch(Wr, x_b, L, Rb, np.asarray(robot.w, float))
+    m = W_arr.shape[-1]
+    f_s = carried.reshape(*batch, 6) - np.asarray(w_ext, dtype=np.float64)
+    return W_s.reshape(*batch, 6, m), f_s
 
 
 def elastic_catenary_dV_dH(
@@ -546,16 +573,86 @@ def elastic_catenary_dV_dH(
     return -(z_L * x_H - x_L * z_H) / det
 
 
-def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dict[str, Any]:
-    g = poses.geometry
-    x_b, z_b = g.x_b, g.z_b
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a x b on the last axis (np.cross costs tens of microseconds on small arrays)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def _residual(
+    h: FloatArray, Rb: FloatArray, w_ext: FloatArray, H: FloatArray, V: FloatArray
+) -> FloatArray:
+    """Platform equilibrium residual (N, 6) for cable forces f_i = -(H_i h_i + V_i e_z)."""
+    forces = -(H[..., None] * h)
+    forces[..., 2] -= V
+    out = np.empty((H.shape[0], 6))
+    out[:, :3] = forces.sum(axis=1)
+    out[:, 3:] = _cross(Rb, forces).sum(axis=1)
+    return out + w_ext
+
+
+def _exact_blocks(
+    robot: Any, poses: Poses, start: dict[str, Any], chords: FloatArray, bounds: str
+) -> dict[str, Any]:
+    """The exact analysis of every pose, in blocks of `EXACT_BLOCK` poses, from the simplified
+    results ``start``."""
+    n, m = poses.n, robot.m
+    out: dict[str, Any] = dict(
+        H=np.empty((n, m)),
+        V=np.empty((n, m)),
+        tension_B=np.empty((n, m)),
+        tension_A=np.empty((n, m)),
+        success=np.empty(n, dtype=bool),
+        feasible=np.empty(n, dtype=bool),
+        status=np.empty(n, dtype=np.int64),
+        reason=np.empty(n, dtype=object),
+        iterations=np.empty(n, dtype=int),
+        residual=np.empty(n),
+    )
+    for a in range(0, n, EXACT_BLOCK):
+        b = min(a + EXACT_BLOCK, n)
+        args = poses.part(a, b).args(robot)
+        A_s, _, _, _, _, h, Rb, w_ext = _system(
+            robot, args, core.SIMPLIFIED, _BOUNDS_CODES[bounds], b - a
+        )
+        part = {k: start[k][a:b] for k in ("success", "H", "reason")}
+        got = _exact(robot, chords[0, a:b], chords[1, a:b], h, Rb, w_ext, A_s, part, bounds)
+        for key, arr in out.items():
+            arr[a:b] = got[key]
+    out.update(
+        analysis="exact",
+        bounds=bounds,
+        bounded=out["H"] if bounds == "H" else out["tension_B"],
+        lower=robot.tension_min,
+        upper=robot.tension_max,
+    )
+    return out
+
+
+def _exact(
+    robot: Any,
+    x_b: FloatArray,
+    z_b: FloatArray,
+    h: FloatArray,
+    Rb: FloatArray,
+    w_ext: FloatArray,
+    A_s: FloatArray,
+    start: dict[str, Any],
+    bounds: str,
+) -> dict[str, Any]:
+    """Newton on the exact equilibrium of a block of poses from the simplified solution:
+    chords x_b, z_b (n, m), h and Rb (n, m, 3), w_ext (n, 6), the simplified matrix A_s
+    (n, 6, m), and its results ``start`` (success, H, reason)."""
     n, m = x_b.shape
     model = cables.model("elastic-catenary")
     EA, w = robot.EA, robot.w
     ok0 = start["success"]
     H = np.where(ok0[:, None], start["H"], np.nan)
     # Row space of the simplified matrix: H = H_s + Q d keeps the null-space coordinates.
-    _, _, Vt = np.linalg.svd(start["_A"][ok0])
+    _, _, Vt = np.linalg.svd(A_s[ok0])
     Q = np.full((n, m, 6), np.nan)
     Q[ok0] = np.swapaxes(Vt[:, :6, :], 1, 2)
     V = np.full((n, m), np.nan)
@@ -565,7 +662,7 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
     iterations = np.zeros(n, dtype=int)
     residual = np.full(n, np.nan)
     # Tolerance scale: the external force, or the cable forces when they are far larger.
-    scale = np.maximum(np.linalg.norm(poses.w_ext[:, :3], axis=1), 1.0)
+    scale = np.maximum(np.linalg.norm(w_ext[:, :3], axis=1), 1.0)
     scale = np.fmax(scale, np.max(H, axis=1, initial=0.0, where=ok0[:, None]))
     active = np.flatnonzero(ok0)
     for it in range(_EXACT_MAX_ITER + 1):
@@ -580,7 +677,7 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
             inverse_failed[active[~solved]] = True
             active, Ha, Va, L0a = active[solved], Ha[solved], Va[solved], L0a[solved]
         V[active], L0[active] = Va, L0a
-        F = _residual(g.h[active], g.Rb[active], poses.w_ext[active], Ha, Va)
+        F = _residual(h[active], Rb[active], w_ext[active], Ha, Va)
         norm = np.linalg.norm(F, axis=1)
         residual[active] = norm
         done = norm <= _EXACT_RTOL * scale[active]
@@ -593,11 +690,11 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
         Ha, Va, L0a = Ha[keep], Va[keep], L0a[keep]
         dV = elastic_catenary_dV_dH(Ha, Va, L0a, EA=EA, w=w)
         # d f_i / d H_i = -(h_i + dV/dH e_z); moment rows Rb_i x that.
-        col = -g.h[active].copy()
+        col = -h[active].copy()
         col[..., 2] -= dV
         J = np.empty((active.size, 6, m))
         J[:, :3, :] = np.swapaxes(col, 1, 2)
-        J[:, 3:, :] = np.swapaxes(_cross(g.Rb[active], col), 1, 2)
+        J[:, 3:, :] = np.swapaxes(_cross(Rb[active], col), 1, 2)
         Qa = Q[active]
         step = np.linalg.solve(J @ Qa, -F[..., None])
         dH = (Qa @ step)[..., 0]
@@ -655,81 +752,6 @@ def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dic
     )
 
 
-def _solve(
-    robot: Any, poses: _Poses, analyses: tuple[str, ...], method: str, bounds: str
-) -> dict[str, dict[str, Any]]:
-    """Run analyses on a flattened batch; returns the fields of StaticsResult (flat) for each.
-
-    The massless and simplified distributions share one stacked call.
-    """
-    systems: list[_System] = []
-    keys: list[str] = []
-    extra: dict[str, Any] = {}
-    if "massless" in analyses:
-        systems.append(_massless_system(robot, poses))
-        keys.append("massless")
-    if "simplified" in analyses or "exact" in analyses:
-        system, extra = _simplified_system(robot, poses, bounds)
-        systems.append(system)
-        keys.append("simplified")
-    solved = dict(zip(keys, _distribute(systems, method), strict=True))
-    by_key = dict(zip(keys, systems, strict=True))
-    outs: dict[str, dict[str, Any]] = {}
-    if "massless" in solved:
-        outs["massless"] = _massless(robot, poses, solved["massless"])
-    if "simplified" in solved:
-        outs["simplified"] = _simplified(robot, bounds, solved["simplified"], extra)
-    for key, out in outs.items():
-        # The linear analyses' own equations A t = rhs are the platform's equilibrium with
-        # their cable forces (massless: W t + w_ext = 0; simplified: eq. 20 forces).
-        t = out["bounded"] if key == "massless" else out["H"]
-        F = np.einsum("nij,nj->ni", by_key[key].A, t) - by_key[key].rhs
-        out["residual"] = np.sqrt(np.einsum("ij,ij->i", F, F))
-    if "exact" in analyses:
-        outs["exact"] = _exact(robot, poses, outs["simplified"], bounds)
-    for out in outs.values():
-        out.setdefault("feasible", out["success"])
-        out["method"] = method
-    return {a: outs[a] for a in analyses}
-
-
-def _finish(poses: _Poses, out: dict[str, Any]) -> StaticsResult:
-    """Reshape flat fields to the batch shape and freeze them in a StaticsResult."""
-    shape = poses.shape
-    g = poses.geometry
-    m = g.x_b.shape[-1]
-
-    def per_cable(a: np.ndarray) -> np.ndarray:
-        return np.asarray(a).reshape(*shape, m)
-
-    def per_pose(a: np.ndarray) -> np.ndarray:
-        return np.asarray(a).reshape(shape)
-
-    return StaticsResult(
-        analysis=out["analysis"],
-        method=out["method"],
-        bounds=out["bounds"],
-        H=per_cable(out["H"]),
-        V=per_cable(out["V"]),
-        tension_B=per_cable(out["tension_B"]),
-        tension_A=per_cable(out["tension_A"]),
-        bounded=per_cable(out["bounded"]),
-        lower=np.asarray(out["lower"], dtype=np.float64),
-        upper=np.asarray(out["upper"], dtype=np.float64),
-        success=per_pose(out["success"]),
-        feasible=per_pose(out["feasible"]),
-        status=per_pose(out["status"]),
-        reason=per_pose(out["reason"].astype(str)),
-        iterations=per_pose(out["iterations"]),
-        residual=per_pose(out["residual"]),
-        position=poses.position.reshape(*shape, 3),
-        euler=poses.euler.reshape(*shape, 3),
-        x_b=per_cable(g.x_b),
-        z_b=per_cable(g.z_b),
-        L=per_cable(g.L),
-    )
-
-
 def tension_distribution(
     robot: Any,
     *,
@@ -781,7 +803,6 @@ def tension_distribution(
     >>> bool(r.feasible), r.H.shape
     (True, (8,))
     """
-    poses = _resolve(
-        robot, com, position, euler, mass, applied, analysis=analysis, method=method, bounds=bounds
-    )
-    return _finish(poses, _solve(robot, poses, (analysis,), method, bounds)[analysis])
+    check_options(analysis, method, bounds)
+    poses = prepare_poses(robot, com, position, euler, mass, applied)
+    return solve(robot, poses, (analysis,), method, bounds).result(analysis)

@@ -1,138 +1,104 @@
-"""The hot path of the workspace sweeps: cable geometry and equilibrium of a chunk of poses.
+"""The hot path of the workspace sweeps: wrench feasibility of a chunk of poses, compiled.
 
-Cables on axis 0 and poses last, so that every operation of the sweep is one vectorised loop
-over the chunk. The simplified system itself is `cablesag.statics.analysis.simplified_system`
-and the feasibility test `cablesag.statics.distribution.batch_null_space` and
-`batch_feasible`, both called on these arrays without copies of the matrices.
+One call of `cablesag._core.statics.feasibility_batch` per chunk and orientation: for every
+pose it builds the cables' chords and the massless or simplified system (eq. 20, 23) of each
+wrench, factorises it once, and tests every set of bounds (the tension limits, raised and
+lowered to the validity limits of eq. 25 and 36) with the exact feasibility test of
+`cablesag.statics.distribution.feasible`. The kernel releases the GIL: the sweep's threads run
+chunks side by side.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from cablesag._core import statics as core
 from cablesag._validation import FloatArray
-from cablesag.statics.analysis import X_B_MIN
-from cablesag.statics.analysis import simplified_system as _simplified
 
-__all__ = ["CableArrays", "massless_system", "simplified_system"]
+__all__ = ["BoundSets", "bound_sets", "feasibility"]
 
-
-class _Chords(NamedTuple):
-    """Cables-last views of a `CableArrays`, as `simplified_system` reads a geometry."""
-
-    x_b: FloatArray  # (n, m)
-    L: FloatArray  # (n, m)
-    Rb: FloatArray  # (m, 3)
+_ANALYSIS_CODES = {"massless": core.MASSLESS, "simplified": core.SIMPLIFIED}
 
 
 @dataclass(frozen=True, eq=False)
-class CableArrays:
-    """Cable geometry of a chunk of poses at one orientation, cables on axis 0.
+class BoundSets:
+    """Sets of bounds a sweep tests, as the core takes them (one entry per set).
 
     Attributes
     ----------
-    dx, dy, dz : ndarray, shape (m, n)
-        Components of the vector from B_i to A_i [m].
-    x_b, L : ndarray, shape (m, n)
-        Horizontal span and chord [m].
-    Rb : ndarray, shape (m, 3)
-        Lever arms R b_i [m] (the same for every pose of the chunk).
+    analyses : ndarray of int64, shape (K,)
+        The analysis of each set (the core's MASSLESS or SIMPLIFIED).
+    nu_min, eta_max : ndarray, shape (K,)
+        Validity limits of each set [-] (NaN: none).
     """
 
-    dx: FloatArray
-    dy: FloatArray
-    dz: FloatArray
-    x_b: FloatArray
-    L: FloatArray
-    Rb: FloatArray
-
-    @classmethod
-    def build(
-        cls, anchors: FloatArray, attachments: FloatArray, R: FloatArray, position: FloatArray
-    ) -> CableArrays:
-        """Geometry from the exit points (m, 3), attachments (m, 3), R (3, 3), origins (n, 3)."""
-        Rb = attachments @ R.T
-        base = anchors - Rb  # A_i - R b_i, so that A_i - B_i = base - p
-        dx = base[:, 0:1] - position[:, 0]
-        dy = base[:, 1:2] - position[:, 1]
-        dz = base[:, 2:3] - position[:, 2]
-        x_b = np.hypot(dx, dy)
-        L = np.hypot(x_b, dz)
-        return cls(dx=dx, dy=dy, dz=dz, x_b=x_b, L=L, Rb=Rb)
-
-    @property
-    def z_b(self) -> FloatArray:
-        """Height of B_i above A_i [m], shape (m, n)."""
-        return -self.dz
+    analyses: NDArray[np.int64]
+    nu_min: FloatArray
+    eta_max: FloatArray
 
 
-def _matrix(cab: CableArrays, scale: FloatArray) -> FloatArray:
-    """Wrench matrix with columns [d_i; Rb_i x d_i] / scale_i, batch last: shape (6, m, n)."""
-    m, n = cab.dx.shape
-    rx, ry, rz = (cab.Rb[:, k : k + 1] for k in range(3))
-    A = np.empty((6, m, n))
-    ux, uy, uz = A[0], A[1], A[2]
-    np.divide(cab.dx, scale, out=ux)
-    np.divide(cab.dy, scale, out=uy)
-    np.divide(cab.dz, scale, out=uz)
-    A[3] = ry * uz - rz * uy
-    A[4] = rz * ux - rx * uz
-    A[5] = rx * uy - ry * ux
-    return A
+def bound_sets(sets: Sequence[tuple[str, float | None, float | None]]) -> BoundSets:
+    """`BoundSets` of (analysis, nu_min, eta_max) triples ("massless" or "simplified"; None:
+    no limit)."""
+    return BoundSets(
+        analyses=np.array([_ANALYSIS_CODES[a] for a, _, _ in sets], dtype=np.int64),
+        nu_min=np.array([np.nan if nu is None else nu for _, nu, _ in sets], dtype=np.float64),
+        eta_max=np.array([np.nan if eta is None else eta for _, _, eta in sets], dtype=float),
+    )
 
 
-def massless_system(cab: CableArrays, wrench: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Massless equilibrium ``W t = -w_ext``, batch last.
-
-    Parameters
-    ----------
-    cab : CableArrays
-    wrench : ndarray, shape (v, 6)
-        External wrenches on the platform [N, N m] (moments about the platform origin).
-
-    Returns
-    -------
-    W : ndarray, shape (6, m, n)
-    f : ndarray, shape (6, v, n)
-        Right-hand sides [N, N m].
-    """
-    n = cab.dx.shape[1]
-    return _matrix(cab, cab.L), np.broadcast_to(-wrench.T[:, :, None], (6, wrench.shape[0], n))
-
-
-def simplified_system(
-    robot: Any, cab: CableArrays, wrench: FloatArray, *, W: FloatArray | None = None
-) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """Simplified equilibrium (eq. 20, 23), batch last.
-
-    `cablesag.statics.analysis.simplified_system` on the chunk's arrays.
+def feasibility(
+    robot: Any,
+    com: FloatArray,
+    R: FloatArray,
+    wrenches: FloatArray,
+    sets: BoundSets,
+    masks: NDArray[np.bool_],
+    margins: FloatArray,
+    *,
+    margin: bool,
+) -> None:
+    """Update the masks and margins of a chunk of poses at one orientation, in place.
 
     Parameters
     ----------
     robot : Robot
-        Only its cable weights ``w`` [N/m] are read.
-    cab : CableArrays
-    wrench : ndarray, shape (v, 6)
-        External wrenches on the platform [N, N m].
-    W : ndarray, shape (6, m, n), optional
-        The massless wrench matrix of `massless_system`, if already built.
-
-    Returns
-    -------
-    W_s : ndarray, shape (6, m, n)
-        W diag(L / x_b).
-    f_s : ndarray, shape (6, v, n)
-    vertical : ndarray of bool, shape (n,)
-        A cable of the pose is vertical: the analysis is undefined there.
+    com : ndarray, shape (n, 3)
+        Centre-of-mass positions [m], world frame.
+    R : ndarray, shape (3, 3)
+        The platform's orientation.
+    wrenches : ndarray, shape (v, 6)
+        External wrenches on the platform [N, N m] (moments about the platform origin): a
+        pose counts for a set when it balances every one.
+    sets : BoundSets
+    masks : ndarray of bool, shape (K, n)
+        ANDed with each set's feasibility.
+    margins : ndarray, shape (K, n)
+        With ``margin``, lowered to each set's Chebyshev margin [N] (-inf where the analysis is
+        undefined: a vertical cable of the simplified analysis, or a singular matrix).
+    margin : bool
+        Compute the margins.
     """
-    if W is None:
-        W = _matrix(cab, cab.L)
-    chords = _Chords(x_b=cab.x_b.T, L=cab.L.T, Rb=cab.Rb)
-    W_s, f_s = _simplified(robot, chords, wrench[:, None, :], W=W.transpose(2, 0, 1))
-    vertical: NDArray[np.bool_] = np.asarray((cab.x_b < X_B_MIN).any(axis=0))
-    # W_s keeps the layout of W: its batch-last transpose is contiguous, no copy.
-    return np.ascontiguousarray(W_s.transpose(1, 2, 0)), f_s.transpose(2, 0, 1), vertical
+    core.feasibility_batch(
+        np.ascontiguousarray(robot.anchors)[None],
+        np.ascontiguousarray(robot.attachments),
+        np.ascontiguousarray(robot.com, dtype=np.float64),
+        np.ascontiguousarray(com, dtype=np.float64),
+        np.ascontiguousarray(R, dtype=np.float64),
+        np.ascontiguousarray(wrenches, dtype=np.float64),
+        robot.w,
+        robot.EA,
+        robot.tension_min,
+        robot.tension_max,
+        sets.analyses,
+        sets.nu_min,
+        sets.eta_max,
+        margin,
+        masks,
+        margins,
+    )

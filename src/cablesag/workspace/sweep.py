@@ -39,8 +39,6 @@ from cablesag._validation import (
     require_positive,
     require_shape,
 )
-from cablesag.statics import distribution
-from cablesag.statics.analysis import X_B_MIN
 from cablesag.workspace import kernel
 from cablesag.workspace._progress import ProgressLike, progress_reporter
 from cablesag.workspace.grid import Grid
@@ -113,39 +111,6 @@ def _key(key: str, req: Requirements) -> tuple[str, float | None, float | None]:
     return analysis, None, None
 
 
-def _limits(
-    robot: Any,
-    cab: kernel.CableArrays,
-    analysis: str,
-    nu_min: float | None,
-    eta_max: float | None,
-) -> tuple[FloatArray, FloatArray]:
-    """Bounds raised (nu_min) and lowered (eta_max) to the validity limits, shape (m, n)."""
-    w, EA = robot.w[:, None], robot.EA[:, None]
-    lower = np.broadcast_to(robot.tension_min[:, None], cab.L.shape)
-    upper = np.broadcast_to(robot.tension_max[:, None], cab.L.shape)
-    if analysis == "massless":
-        # H = t x_b / L, so nu = w x_b / H <= nu_min is t >= w L / nu_min.
-        if nu_min is not None:
-            lower = np.maximum(lower, w * cab.L / nu_min)
-        if eta_max is not None:
-            upper = np.minimum(upper, eta_max * EA)
-        return lower, upper
-    x_b = np.where(cab.x_b < X_B_MIN, 1.0, cab.x_b)
-    if nu_min is not None:
-        lower = np.maximum(lower, w * x_b / nu_min)
-    if eta_max is not None:
-        # Largest H with sqrt(H^2 + (a H + c)^2) <= T, a = |z_b| / x_b, c = w L / 2.
-        a = np.abs(cab.z_b) / x_b
-        c = 0.5 * w * cab.L
-        T = eta_max * EA
-        k = 1.0 + a * a
-        disc = k * T * T - c * c
-        h_eta = np.where(disc >= 0, (np.sqrt(np.maximum(disc, 0.0)) - a * c) / k, -1.0)
-        upper = np.minimum(upper, h_eta)
-    return lower, upper
-
-
 def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, np.ndarray]:
     """Masks (and margins) of the requested regions at a chunk of centre-of-mass positions.
 
@@ -162,39 +127,16 @@ def evaluate_chunk(robot: Any, req: Requirements, com: FloatArray) -> dict[str, 
         ``key`` -> bool (n,) and, with margins, ``key + ":margin"`` -> (n,) [N].
     """
     n = com.shape[0]
-    masks = {key: np.ones(n, dtype=bool) for key in req.keys}
-    margins = {key: np.full(n, np.inf) for key in req.keys} if req.margins else {}
-    analyses = sorted({_key(key, req)[0] for key in req.keys})
+    sets = kernel.bound_sets([_key(key, req) for key in req.keys])
+    masks = np.ones((len(req.keys), n), dtype=bool)
+    margins = np.full((len(req.keys), n), np.inf)
     for euler in req.euler:
         R = geometry.rotation_from_euler(euler)
-        w_ext = geometry.external_wrench(robot, euler, mass=req.mass)
-        wrench = w_ext[None, :] + req.wrenches  # (v, 6)
-        cab = kernel.CableArrays.build(robot.anchors, robot.attachments, R, com - R @ robot.com)
-        W = None
-        for analysis in analyses:  # "massless" sorts first: its matrix serves both
-            if analysis == "massless":
-                W, f = kernel.massless_system(cab, wrench)
-                A, excluded = W, None
-            else:
-                A, f, excluded = kernel.simplified_system(robot, cab, wrench, W=W)
-            basis = distribution.batch_null_space(A, f)
-            excluded = basis.singular if excluded is None else excluded | basis.singular
-            for key in req.keys:
-                name, nu_min, eta_max = _key(key, req)
-                if name != analysis:
-                    continue
-                if nu_min is not None or eta_max is not None:
-                    lower, upper = _limits(robot, cab, analysis, nu_min, eta_max)
-                else:
-                    lower, upper = robot.tension_min[:, None], robot.tension_max[:, None]
-                res = distribution.batch_feasible(
-                    basis, lower, upper, margin=req.margins, excluded=excluded
-                )
-                masks[key] &= res.feasible
-                if res.margin is not None:
-                    np.minimum(margins[key], res.margin, out=margins[key])
-    out: dict[str, np.ndarray] = dict(masks)
-    out.update({f"{key}:margin": value for key, value in margins.items()})
+        wrenches = geometry.external_wrench(robot, euler, mass=req.mass)[None, :] + req.wrenches
+        kernel.feasibility(robot, com, R, wrenches, sets, masks, margins, margin=req.margins)
+    out: dict[str, np.ndarray] = {key: masks[k] for k, key in enumerate(req.keys)}
+    if req.margins:
+        out.update({f"{key}:margin": margins[k] for k, key in enumerate(req.keys)})
     return out
 
 
@@ -265,7 +207,7 @@ def _sweep(
             for bounds in ranges:
                 store(bounds, run(bounds))
             return out
-        # numpy releases the GIL in its loops, so threads share the cores; a bounded window
+        # The compiled kernel releases the GIL, so threads share the cores; a bounded window
         # of chunks in flight keeps the memory bounded.
         with ThreadPoolExecutor(n_workers) as pool:
             pending: deque[tuple[tuple[int, int], Future[dict[str, np.ndarray]]]] = deque()
