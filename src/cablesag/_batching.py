@@ -1,4 +1,5 @@
-"""How the public modules hand batches to the compiled core: flat rows, chunks and threads.
+"""How the public modules hand batches to the compiled core (flat rows, chunks and threads)
+and wrap what comes back.
 
 The core's batch kernels take each input with 1 row (shared by every item of the batch) or n
 rows, so that a single orientation, mass or bound set is never copied n times; `flat_rows`
@@ -12,10 +13,14 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any, TypeVar
 
 import numpy as np
+
+T = TypeVar("T")
 
 # Items per chunk of a threaded batch: large enough that a thread's start costs nothing, small
 # enough that the chunks' temporaries stay in cache.
@@ -45,21 +50,22 @@ def flat_rows(
     ValueError
         If the batch shapes do not broadcast, naming every input and its batch shape.
     """
-    own = {k: a.shape[: a.ndim - t] for k, (a, t) in named.items()}
-    shapes = set(own.values())
-    try:
-        batch = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*own.values())
-    except ValueError as exc:
-        listed = ", ".join(f"{k} batch {v}" for k, v in own.items())
-        raise ValueError(f"inputs do not broadcast together: {listed}") from exc
+    own = [a.shape[: a.ndim - t] for a, t in named.values()]
+    batch = own[0]
+    if any(shape != batch for shape in own):
+        try:
+            batch = np.broadcast_shapes(*own)
+        except ValueError as exc:
+            listed = ", ".join(f"{k} batch {v}" for k, v in zip(named, own, strict=True))
+            raise ValueError(f"inputs do not broadcast together: {listed}") from exc
     n = math.prod(batch)
     out = []
-    for (a, t), shape in zip(named.values(), own.values(), strict=True):
+    for (a, t), shape in zip(named.values(), own, strict=True):
         tail = a.shape[a.ndim - t :]
-        if math.prod(shape) == 1 and n != 1:
-            rows = a.reshape(1, *tail)
-        elif shape == batch:
+        if shape == batch:
             rows = a.reshape(n, *tail)
+        elif math.prod(shape) == 1:
+            rows = a.reshape(1, *tail)
         else:
             rows = np.broadcast_to(a, (*batch, *tail)).reshape(n, *tail)
         out.append(rows if rows.flags.c_contiguous else np.ascontiguousarray(rows))
@@ -72,12 +78,12 @@ def rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
 
 
 def run_chunks(
-    fn: Callable[[int, int], None], n: int, *, chunk: int | None = None, workers: int | None = None
+    fn: Callable[[int, int], None], n: int, *, chunk: int | None = None, threads: bool = True
 ) -> None:
-    """Call ``fn(start, stop)`` over [0, n) in chunks, on threads when there are several.
+    """Call ``fn(start, stop)`` over [0, n) in chunks of ``chunk`` (default `CHUNK`), on the
+    threads of a shared pool (one per core) when there are several chunks and ``threads``.
 
     ``fn`` must write its results into disjoint parts of arrays it owns; exceptions propagate.
-    ``chunk`` defaults to `CHUNK`, ``workers`` to the number of cores.
     """
     chunk = chunk or CHUNK
     if n <= chunk:
@@ -85,11 +91,53 @@ def run_chunks(
             fn(0, n)
         return
     ranges = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
-    threads = min(workers or os.cpu_count() or 1, len(ranges))
-    if threads == 1:
+    if not threads or (os.cpu_count() or 1) == 1:
         for a, b in ranges:
             fn(a, b)
         return
-    with ThreadPoolExecutor(threads) as pool:
-        for future in [pool.submit(fn, a, b) for a, b in ranges]:
-            future.result()
+    # One pool shared by every call (starting threads costs milliseconds). A chunk run by a
+    # pool thread runs its own chunks in place, so that nested calls cannot deadlock.
+    if threading.current_thread().name.startswith(_POOL_PREFIX):
+        for a, b in ranges:
+            fn(a, b)
+        return
+    pool = _pool()
+    for future in [pool.submit(fn, a, b) for a, b in ranges]:
+        future.result()
+
+
+_POOL_PREFIX = "cablesag-chunk"
+_POOL: list[ThreadPoolExecutor] = []
+_POOL_LOCK = threading.Lock()
+
+
+def _pool() -> ThreadPoolExecutor:
+    """The shared pool of chunk threads, one per core, made on first use."""
+    with _POOL_LOCK:
+        if not _POOL:
+            workers = os.cpu_count() or 1
+            _POOL.append(ThreadPoolExecutor(workers, thread_name_prefix=_POOL_PREFIX))
+        return _POOL[0]
+
+
+def _forget_pool() -> None:
+    """A forked child has none of its parent's threads: it makes its own pool if it needs one."""
+    global _POOL_LOCK
+    _POOL.clear()
+    _POOL_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool)
+
+
+def frozen_result(cls: type[T], fields: dict[str, Any]) -> T:
+    """A frozen dataclass built from all its fields without its ``__init__``, whose
+    per-field ``object.__setattr__`` costs microseconds that a one-pose call notices (a result
+    of 21 fields: 7 us, against 1 us). Only for dataclasses without ``__post_init__``."""
+    if len(fields) != len(cls.__dataclass_fields__):  # type: ignore[attr-defined]
+        missing = set(cls.__dataclass_fields__) ^ set(fields)  # type: ignore[attr-defined]
+        raise TypeError(f"{cls.__name__} needs every field, got a mismatch in {sorted(missing)}")
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj

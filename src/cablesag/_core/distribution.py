@@ -144,6 +144,20 @@ def null_basis(V, N, y):
 
 
 @jit
+def row_basis(V, Q, y):
+    """Q (m, n) = the first n columns of Q: an orthonormal basis of the row space of W
+    (the complement of `null_basis`). ``y`` (m,) is work space."""
+    n, m = V.shape
+    for j in range(n):
+        for i in range(m):
+            y[i] = 0.0
+        y[j] = 1.0
+        apply_q(V, y)
+        for i in range(m):
+            Q[i, j] = y[i]
+
+
+@jit
 def null_space(W, f, X, V, t_p, N, y):
     """t_p (m,) and N (m, m - n) of W t = f; zeros and False where W is rank-deficient."""
     full = householder(W, X, V)
@@ -161,38 +175,6 @@ def null_space(W, f, X, V, t_p, N, y):
 
 # Rows of the polygon's work array (see `polygon`).
 POLYGON_WORK_ROWS = 11
-
-
-@jit
-def _edge(i, q, sign, ux, uy, half, mid, inv_nrm, tol):
-    """End points (s_lo, s_hi) along line i (``u_i . lam = q``, outward normal sign u_i) of its
-    part inside every other slab; (inf, -inf) where a parallel slab excludes it."""
-    lo = -math.inf
-    hi = math.inf
-    for k in range(ux.shape[0]):
-        if k == i or inv_nrm[k] == 0.0:  # itself, or a fixed row (cuts nothing)
-            continue
-        c = uy[k] * ux[i] - ux[k] * uy[i]  # u_k . d_i, d_i = (-uy_i, ux_i) along line i
-        g = ux[k] * ux[i] + uy[k] * uy[i]  # u_k . u_i
-        if abs(c) <= PARALLEL_RTOL:
-            # all of the line or none: u_k . lam = g q all along it
-            v = g * q - mid[k]
-            room = half[k] - abs(v)
-            tol_k = tol * inv_nrm[k]
-            # coincident with a bound of k on the same outward side: the lower cable keeps it
-            strict = k < i and v * sign * g > 0.0
-            if not room >= (tol_k if strict else -tol_k):
-                return math.inf, -math.inf
-            continue
-        inv_c = 1.0 / c
-        reach = abs(inv_c) * half[k]
-        s = mid[k] * inv_c - reach - g * inv_c * q
-        if s > lo:
-            lo = s
-        s += 2.0 * reach
-        if s < hi:
-            hi = s
-    return lo, hi
 
 
 @jit
@@ -248,7 +230,33 @@ def polygon(N, b_lo, b_up, tol, lam, P):
                 ends[2 * side + 1, i] = -math.inf
                 continue
             q = q_up[i] if side == 0 else q_lo[i]
-            lo, hi = _edge(i, q, 1.0 - 2.0 * side, ux, uy, half, mid, inv_nrm, tol)
+            sign = 1.0 - 2.0 * side  # the line's outward normal is sign u_i
+            # The part of line i (u_i . lam = q) inside every other slab k.
+            lo = -math.inf
+            hi = math.inf
+            for k in range(m):
+                if k == i or inv_nrm[k] == 0.0:  # itself, or a fixed row (cuts nothing)
+                    continue
+                c = uy[k] * ux[i] - ux[k] * uy[i]  # u_k . d_i, d_i = (-uy_i, ux_i) along line i
+                g = ux[k] * ux[i] + uy[k] * uy[i]  # u_k . u_i
+                if abs(c) <= PARALLEL_RTOL:
+                    # all of the line or none: u_k . lam = g q all along it
+                    v = g * q - mid[k]
+                    room = half[k] - abs(v)
+                    tol_k = tol * inv_nrm[k]
+                    # coincident with a bound of k on the same outward side: the lower cable
+                    # keeps the edge
+                    strict = k < i and v * sign * g > 0.0
+                    if not room >= (tol_k if strict else -tol_k):
+                        lo = math.inf
+                        hi = -math.inf
+                        break
+                    continue
+                inv_c = 1.0 / c
+                reach = abs(inv_c) * half[k]
+                start = mid[k] * inv_c - reach - g * inv_c * q
+                lo = max(lo, start)
+                hi = min(hi, start + 2.0 * reach)
             ends[2 * side, i] = lo
             ends[2 * side + 1, i] = hi
             if hi - lo >= -tol:
@@ -493,71 +501,76 @@ def distribute(
 
 
 @jit
-def _circuit(d, half, c0, c1, c2, i, j, l, count, state, margin):
-    """One elementary vector (coefficients c on cables i, j, l; ``count`` of them used):
-    updates state = [feasible (1/0), worst margin] and returns whether the test may go on."""
-    s = c0 * d[i]
-    cap = abs(c0) * half[i]
-    norm = abs(c0)
-    if count > 1:
-        s += c1 * d[j]
-        cap += abs(c1) * half[j]
-        norm += abs(c1)
-    if count > 2:
-        s += c2 * d[l]
-        cap += abs(c2) * half[l]
-        norm += abs(c2)
-    if norm == 0.0:  # not a circuit (the rows are dependent in a smaller subset)
-        return True
-    s = abs(s)
-    # slack >= -rtol (cap + s)  <=>  s <= cap (1 + rtol) / (1 - rtol)
-    if not s <= cap * ((1.0 + FEASIBLE_RTOL) / (1.0 - FEASIBLE_RTOL)):
-        state[0] = 0.0
-        if not margin:
-            return False
-    if margin:
-        state[1] = min(state[1], (cap - s) / norm)
-    return True
+def supports(m, k):
+    """The cables (i, j, l) of every candidate elementary vector of m cables with k = m - n <= 2
+    degrees of redundancy: the (k + 1)-subsets, (C, 3) int64, the unused entries repeating the
+    last used one."""
+    if k == 0:
+        out = np.empty((m, 3), dtype=np.int64)
+        for i in range(m):
+            out[i, 0] = out[i, 1] = out[i, 2] = i
+        return out
+    if k == 1:
+        out = np.empty((m * (m - 1) // 2, 3), dtype=np.int64)
+        c = 0
+        for i in range(m):
+            for j in range(i + 1, m):
+                out[c, 0], out[c, 1], out[c, 2] = i, j, j
+                c += 1
+        return out
+    out = np.empty((m * (m - 1) * (m - 2) // 6, 3), dtype=np.int64)
+    c = 0
+    for i in range(m):
+        for j in range(i + 1, m):
+            for l in range(j + 1, m):
+                out[c, 0], out[c, 1], out[c, 2] = i, j, l
+                c += 1
+    return out
 
 
 @jit
-def feasibility(N, d, half, margin, state):
+def feasibility(N, d, half, margin, cables):
     """Exact feasibility of one right-hand side, and its Chebyshev margin.
 
     ``N`` (m, k) a null-space basis (k = m - n <= 2, any basis), ``d`` = t_p - mid and
     ``half`` (m,) the half-widths of the bounds [N] (negative where lower > upper: then
-    infeasible). Returns (feasible, margin [N]): the margin, only computed with ``margin``
-    (else 0), is the largest s with solutions in [lower + s, upper - s], negative where
-    infeasible. ``state`` (2,) is work space.
+    infeasible), ``cables`` the `supports` of (m, k). Returns (feasible, margin [N]): the
+    margin, computed only with ``margin`` (else 0), is the largest s with solutions in
+    [lower + s, upper - s], negative where infeasible.
     """
     m, k = N.shape
-    state[0] = 1.0
-    state[1] = math.inf
+    ok = True
+    worst = math.inf
     for i in range(m):
         if not half[i] >= 0.0:
-            state[0] = 0.0
-        state[1] = min(state[1], half[i])
-    if state[0] == 0.0 and not margin:
+            ok = False
+        worst = min(worst, half[i])
+    if not ok and not margin:
         return False, 0.0
-    if k == 0:
-        for i in range(m):
-            if not _circuit(d, half, 1.0, 0.0, 0.0, i, i, i, 1, state, margin):
+    # s <= cap (1 + rtol) / (1 - rtol)  <=>  the slack cap - s >= -rtol (cap + s)
+    widen = (1.0 + FEASIBLE_RTOL) / (1.0 - FEASIBLE_RTOL)
+    for c in range(cables.shape[0]):
+        i, j, l = cables[c, 0], cables[c, 1], cables[c, 2]
+        if k == 0:
+            c0, c1, c2 = 1.0, 0.0, 0.0
+        elif k == 1:
+            c0, c1, c2 = N[j, 0], -N[i, 0], 0.0
+        else:
+            c0 = N[j, 0] * N[l, 1] - N[j, 1] * N[l, 0]  # D_jl, -D_il, D_ij
+            c1 = N[i, 1] * N[l, 0] - N[i, 0] * N[l, 1]
+            c2 = N[i, 0] * N[j, 1] - N[i, 1] * N[j, 0]
+        norm = abs(c0) + abs(c1) + abs(c2)
+        if norm == 0.0:  # not a circuit (the rows are dependent in a smaller subset)
+            continue
+        s = abs(c0 * d[i] + c1 * d[j] + c2 * d[l])
+        cap = abs(c0) * half[i] + abs(c1) * half[j] + abs(c2) * half[l]
+        if not s <= cap * widen:
+            ok = False
+            if not margin:
                 return False, 0.0
-    elif k == 1:
-        for i in range(m):
-            for j in range(i + 1, m):
-                if not _circuit(d, half, N[j, 0], -N[i, 0], 0.0, i, j, j, 2, state, margin):
-                    return False, 0.0
-    else:
-        for i in range(m):
-            for j in range(i + 1, m):
-                D_ij = N[i, 0] * N[j, 1] - N[i, 1] * N[j, 0]
-                for l in range(j + 1, m):
-                    D_jl = N[j, 0] * N[l, 1] - N[j, 1] * N[l, 0]
-                    D_il = N[i, 0] * N[l, 1] - N[i, 1] * N[l, 0]
-                    if not _circuit(d, half, D_jl, -D_il, D_ij, i, j, l, 3, state, margin):
-                        return False, 0.0
-    return state[0] == 1.0, state[1] if margin else 0.0
+        if margin:
+            worst = min(worst, (cap - s) / norm)
+    return ok, worst if margin else 0.0
 
 
 @jit
@@ -680,6 +693,22 @@ def null_space_batch(W, f, t_p, N, full):
 
 
 @jit
+def row_space_batch(W):
+    """`row_basis` of n matrices W (n, n_, m): Q (n, m, n_), NaN where W is rank-deficient."""
+    rows, m = W.shape[1], W.shape[2]
+    X = np.empty((m, rows))
+    V = np.empty((rows, m))
+    y = np.empty(m)
+    Q = np.empty((W.shape[0], m, rows))
+    for p in range(W.shape[0]):
+        if householder(W[p], X, V):
+            row_basis(V, Q[p], y)
+        else:
+            Q[p] = math.nan
+    return Q
+
+
+@jit
 def feasible_batch(W, f, lo, up, margin, ok, worst, singular):
     """The exact feasibility test over n poses (m <= n_ + 2): W (1 or n, n_, m), f (1 or n,
     n_), lo, up (1 or n, m) [N]; writes ok (n,), the margin worst (n,) [N] (with ``margin``;
@@ -692,7 +721,7 @@ def feasible_batch(W, f, lo, up, margin, ok, worst, singular):
     N = np.empty((m, m - rows))
     d = np.empty(m)
     half = np.empty(m)
-    state = np.empty(2)
+    cables = supports(m, m - rows)
     for p in range(ok.shape[0]):
         full = null_space(W[min(p, W.shape[0] - 1)], f[min(p, f.shape[0] - 1)], X, V, t_p, N, y)
         singular[p] = not full
@@ -708,4 +737,4 @@ def feasible_batch(W, f, lo, up, margin, ok, worst, singular):
             ok[p] = True
             worst[p] = 0.0
             continue
-        ok[p], worst[p] = feasibility(N, d, half, margin, state)
+        ok[p], worst[p] = feasibility(N, d, half, margin, cables)

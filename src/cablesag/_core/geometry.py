@@ -91,7 +91,9 @@ def chords(exits, attachments, p, R, Rb, B, u, h, x_b, z_b, L):
     """
     first = -1
     for i in range(attachments.shape[0]):
-        rotate(R, attachments[i], Rb[i])
+        bx, by, bz = attachments[i, 0], attachments[i, 1], attachments[i, 2]
+        for j in range(3):  # R b_i (written out: a call per cable costs more than its sums)
+            Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
         dx = p[0] + Rb[i, 0] - exits[i, 0]
         dy = p[1] + Rb[i, 1] - exits[i, 1]
         dz = p[2] + Rb[i, 2] - exits[i, 2]

@@ -187,6 +187,7 @@ def _pose_work(m):
 def linear_analysis_batch(
     analysis, method, bounds, exits, attachments, c, points, from_com, euler, weight, applied,
     w, tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, origin, chords, forces, codes, reals,
+    success,
 ):  # fmt: skip
     """`linear_analysis` of n poses (see the batch inputs above; ``c`` (3,) the centre of mass
     in the platform frame [m]; w, tmin, tmax (m,); for `distribution.QP` the solver's results
@@ -194,9 +195,11 @@ def linear_analysis_batch(
 
     Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L, m], forces (4, n, m) [rows
     H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW, N], codes (4, n) int64 [STATUS_ROW,
-    DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW] and reals (3, n) [VALUE_ROW, BOUND_ROW,
-    RESIDUAL_ROW]. A pose whose B_i lies on its A_i (L = 0) is reported by its index: the
-    kernel returns the first such (pose, cable), or (-1, -1).
+    DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW], reals (3, n) [VALUE_ROW, BOUND_ROW,
+    RESIDUAL_ROW] and success (n,) bool (status OK). Returns the first pose and cable whose
+    B_i lies on its A_i (L = 0), or (-1, -1); the number of poses whose status is not OK; and
+    the number of those OK with a cable of x_b <= 0 or H <= 0 (the cable models' inverses
+    need x_b > 0 and H > 0).
     """
     n, m = origin.shape[0], attachments.shape[0]
     R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = _pose_work(m)
@@ -211,6 +214,8 @@ def linear_analysis_batch(
     X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
     qp = method == dist.QP
     bad_pose, bad_cable = -1, -1
+    failed = 0
+    nonpositive = 0
     for k in range(n):
         first = geo.pose(
             exits[min(k, exits.shape[0] - 1)], attachments, c, points[min(k, points.shape[0] - 1)],
@@ -232,6 +237,13 @@ def linear_analysis_batch(
             chords[0, k, i] = x_b[i]
             chords[1, k, i] = z_b[i]
             chords[2, k, i] = L[i]
+        failed += status != OK
+        success[k] = status == OK
+        if status == OK:
+            for i in range(m):
+                if not (x_b[i] > 0.0 and forces[H_ROW, k, i] > 0.0):
+                    nonpositive += 1
+                    break
         codes[STATUS_ROW, k] = status
         codes[DIST_STATUS_ROW, k] = d_status
         codes[CABLE_ROW, k] = cable
@@ -239,7 +251,7 @@ def linear_analysis_batch(
         reals[VALUE_ROW, k] = value
         reals[BOUND_ROW, k] = bound
         reals[RESIDUAL_ROW, k] = residual
-    return bad_pose, bad_cable
+    return bad_pose, bad_cable, failed, nonpositive
 
 
 @jit
@@ -361,7 +373,7 @@ def feasibility_batch(
     up = np.empty(m)
     d = np.empty(m)
     half = np.empty(m)
-    state = np.empty(2)
+    cables = dist.supports(m, m - 6)
     wanted = np.zeros(2, dtype=np.bool_)
     for s in range(K):
         wanted[analyses[s]] = True
@@ -404,11 +416,11 @@ def feasibility_batch(
                         if not masks[s, k]:
                             break
                         if not dist.certified(N, d, half):
-                            ok, _ = dist.feasibility(N, d, half, False, state)
+                            ok, _ = dist.feasibility(N, d, half, False, cables)
                             if not ok:
                                 masks[s, k] = False
                         continue
-                    ok, worst = dist.feasibility(N, d, half, True, state)
+                    ok, worst = dist.feasibility(N, d, half, True, cables)
                     if not ok:
                         masks[s, k] = False
                     margins[s, k] = min(margins[s, k], worst)

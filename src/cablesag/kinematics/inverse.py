@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import cables
+from cablesag import _batching, cables
 from cablesag._validation import FloatArray, check_choice
 from cablesag.cables import hefty as _hefty
 from cablesag.statics import analysis as static_analysis
@@ -224,14 +224,19 @@ class _Feed:
 
     def block(self, start: int, stop: int) -> _Block:
         """The forces of poses start:stop as the models' kernels take them."""
-        x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, self.flat["H"]))
-        ok = self.flat["feasible"][start:stop]
-        everywhere = bool(ok.all())
+        flat = self.flat
+        x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, flat["H"]))
+        ok = flat["feasible"][start:stop]
+        whole = start == 0 and stop == len(self.x_b)
+        everywhere = flat.get("every_feasible", False) if whole else False
+        everywhere = everywhere or bool(ok.all())
         if not everywhere:
             x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
         # The analyses give finite spans and forces, and the robot's EA and w are checked;
         # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
-        checked = bool(H.size == 0 or (x_b.min() > 0 and H.min() > 0))
+        checked = flat.get("positive_forces", False) or bool(
+            H.size == 0 or (x_b.min() > 0 and H.min() > 0)
+        )
         EA, w = (_per_cable(a, H.shape) for a in (self.robot.EA, self.robot.w))
         return _Block(self.robot, ok, everywhere, (x_b, z_b, H, EA, w), checked, {})
 
@@ -286,6 +291,16 @@ class _Lengths:
         L0, V, tension_A, tension_B = np.full((4, n, m), np.nan)
         return cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool))
 
+    @classmethod
+    def of(cls, r: cables.InverseResult) -> _Lengths:
+        """The inverse of a block that solved every pose of the batch, as it is (no copy: the
+        models' arrays, which they may share, e.g. the hefty orders' V)."""
+        L0, V, tension_A, tension_B = (
+            np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
+        )
+        converged = np.asarray(np.asarray(r.converged, dtype=bool).all(axis=-1))
+        return cls(L0, V, tension_A, tension_B, converged)
+
     def fill(self, start: int, stop: int, block: _Block, r: cables.InverseResult) -> None:
         """Store a block's inverse (NaN at the poses it did not solve)."""
         conv = np.asarray(r.converged, dtype=bool).all(axis=-1)
@@ -314,8 +329,7 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
     if not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged
-        for arr in (L0, V, tA, tB):
-            arr[bad] = np.nan
+        L0, V, tA, tB = (np.where(bad[:, None], np.nan, a) for a in (L0, V, tA, tB))
         feasible = feasible & ~bad.reshape(shape)
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
         text[bad] = f"the {name} inverse did not converge"
@@ -323,7 +337,7 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
     eta = np.maximum(tA, tB)
     eta /= feed.robot.EA
     per_cable = (*shape, m)
-    return InverseKinematicsResult(
+    fields = dict(
         model=name,
         analysis=feed.flat["analysis"],
         L0=L0.reshape(per_cable),
@@ -339,6 +353,7 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
         reason=reason,
         statics=statics,
     )
+    return _batching.frozen_result(InverseKinematicsResult, fields)
 
 
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
@@ -347,6 +362,8 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
     if len(results) == 1:
         (r,) = results.values()
         nu_all, eta_all = r.nu_max, r.eta_max
+        if nu_all.ndim == 0 and not (float(nu_all) > nu_warn or float(eta_all) > eta_warn):
+            return  # one pose: plain floats (NaN, at an infeasible pose, compares False)
     else:
         maxima = [(r.nu_max.reshape(-1), r.eta_max.reshape(-1)) for r in results.values()]
         nu_all, eta_all = (np.concatenate(a) for a in zip(*maxima, strict=True))
@@ -457,17 +474,25 @@ def inverse_kinematics(
     solved = static_analysis.solve(robot, poses, needed, method, bounds)
     fed = {a: _Feed.of(robot, solved, a) for a in needed}
     n, m = poses.n, robot.m
-    lengths = {name: _Lengths.empty(n, m) for name in wanted}
+    lengths: dict[str, _Lengths] = {}
     for start in range(0, n, IK_BLOCK):
         stop = min(start + IK_BLOCK, n)
         for a, feed in fed.items():
             block = feed.block(start, stop)
-            if not block.ok.any():
+            if not block.everywhere and not block.ok.any():
                 continue
             for name in wanted:
-                if feeds[name] == a:
-                    lengths[name].fill(start, stop, block, block.inverse(name, wanted))
-    results = {name: _model_result(name, fed[feeds[name]], lengths[name]) for name in wanted}
+                if feeds[name] != a:
+                    continue
+                r = block.inverse(name, wanted)
+                if block.everywhere and stop - start == n:
+                    lengths[name] = _Lengths.of(r)  # one block solved every pose
+                else:
+                    lengths.setdefault(name, _Lengths.empty(n, m)).fill(start, stop, block, r)
+    results = {
+        name: _model_result(name, fed[feeds[name]], lengths.get(name) or _Lengths.empty(n, m))
+        for name in wanted
+    }
     _warn(results, nu_warn, eta_warn)
     if model == "all":
         return InverseKinematicsSet(results)

@@ -43,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import _batching, cables
+from cablesag._core import distribution as core_distribution
 from cablesag._core import statics as core
 from cablesag._validation import (
     FloatArray,
@@ -85,6 +86,8 @@ X_B_MIN = core.X_B_MIN  # [m] below this span a cable counts as vertical (L / x_
 EXACT_BLOCK = 4096
 
 _ANALYSIS_CODES = {"massless": core.MASSLESS, "simplified": core.SIMPLIFIED}
+_NO_ROTATION = np.zeros(3)  # the default orientation, and no applied wrench (never written)
+_NO_WRENCH = np.zeros(6)
 _BOUNDS_CODES = {"H": core.BOUNDS_H, "tension_B": core.BOUNDS_TENSION_B}
 
 
@@ -251,21 +254,33 @@ def prepare_poses(
         )
     given, value = ("com", com) if com is not None else ("position", position)
     assert value is not None
-    named: dict[str, tuple[np.ndarray, int]] = {
-        given: (_vector3(given, value, "m"), 1),
-        "euler": (_vector3("euler", euler, "rad"), 1),
-    }
-    if mass is not None:
-        mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
+    point = _vector3(given, value, "m")
+    # The defaults need no checks (one pose costs tens of microseconds in numpy calls).
+    if type(euler) is tuple and euler == (0.0, 0.0, 0.0):
+        angles = _NO_ROTATION
     else:
+        angles = _vector3("euler", euler, "rad")
+    if mass is None:
         mass_arr = np.asarray(float(robot.mass))
-    named["mass"] = (-robot.gravity * mass_arr, 0)
-    if applied is not None:
-        applied_arr = as_float_array("applied", applied, unit="N, N m")
-        require_shape("applied", applied_arr, (6,), what="force [N] and moment [N m]")
+    elif isinstance(mass, float | int) and not isinstance(mass, bool) and 0 < mass < math.inf:
+        mass_arr = np.asarray(float(mass))
     else:
-        applied_arr = np.zeros(6)
-    named["applied"] = (applied_arr, 1)
+        mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
+    weight = -robot.gravity * mass_arr
+    if applied is not None:
+        wrench = as_float_array("applied", applied, unit="N, N m")
+        require_shape("applied", wrench, (6,), what="force [N] and moment [N m]")
+    else:
+        wrench = _NO_WRENCH
+    if point.ndim == 1 and angles.ndim == 1 and weight.ndim == 0 and wrench.ndim == 1:
+        return Poses((), 1, point.reshape(1, 3), com is not None, angles.reshape(1, 3),
+                     weight.reshape(1), wrench.reshape(1, 6))  # fmt: skip
+    named: dict[str, tuple[np.ndarray, int]] = {
+        given: (point, 1),
+        "euler": (angles, 1),
+        "mass": (weight, 0),
+        "applied": (wrench, 1),
+    }
     try:
         shape, (point, angles, weight, wrench) = _batching.flat_rows(named)
     except ValueError as exc:
@@ -295,7 +310,9 @@ class Statics:
     x_b, z_b, L : ndarray, shape (n, m)
         Cable-plane span, height of B above A and chord [m].
     fields : dict of str to dict
-        Per analysis, the fields of `StaticsResult` flat ((n, m) per cable, (n,) per pose).
+        Per analysis, the fields of `StaticsResult` flat ((n, m) per cable, (n,) per pose),
+        and two flags of the linear analyses: ``every_feasible`` (every pose) and
+        ``positive_forces`` (x_b > 0 and H > 0 at every cable of every feasible pose).
     """
 
     shape: tuple[int, ...]
@@ -310,40 +327,54 @@ class Statics:
         """The `StaticsResult` of one analysis, in the batch shape."""
         shape = self.shape
         out = self.fields[analysis]
-        m = self.x_b.shape[-1]
-
-        def per_cable(a: np.ndarray) -> np.ndarray:
-            return a if a.shape == (*shape, m) else a.reshape(*shape, m)
-
-        def per_pose(a: np.ndarray) -> np.ndarray:
-            return a if a.shape == shape else a.reshape(shape)
-
-        def per_point(a: np.ndarray) -> np.ndarray:
-            return a if a.shape == (*shape, 3) else a.reshape(*shape, 3)
-
-        return StaticsResult(
+        cable = (*shape, self.x_b.shape[-1])
+        point = (*shape, 3)
+        H, V, tension_B, tension_A, bounded, x_b, z_b, L = (
+            a.reshape(cable)
+            for a in (
+                out["H"], out["V"], out["tension_B"], out["tension_A"], out["bounded"],
+                self.x_b, self.z_b, self.L,
+            )
+        )  # fmt: skip
+        success, feasible, status, iterations, residual = (
+            a.reshape(shape)
+            for a in (
+                out["success"],
+                out["feasible"],
+                out["status"],
+                out["iterations"],
+                out["residual"],
+            )
+        )
+        fields = dict(
             analysis=analysis,
             method=out["method"],
             bounds=out["bounds"],
-            H=per_cable(out["H"]),
-            V=per_cable(out["V"]),
-            tension_B=per_cable(out["tension_B"]),
-            tension_A=per_cable(out["tension_A"]),
-            bounded=per_cable(out["bounded"]),
+            H=H,
+            V=V,
+            tension_B=tension_B,
+            tension_A=tension_A,
+            bounded=bounded,
             lower=out["lower"],
             upper=out["upper"],
-            success=per_pose(out["success"]),
-            feasible=per_pose(out["feasible"]),
-            status=per_pose(out["status"]),
-            reason=per_pose(out["reason"].astype(str)),
-            iterations=per_pose(out["iterations"]),
-            residual=per_pose(out["residual"]),
-            position=per_point(self.position),
-            euler=per_point(self.euler),
-            x_b=per_cable(self.x_b),
-            z_b=per_cable(self.z_b),
-            L=per_cable(self.L),
+            success=success,
+            feasible=feasible,
+            status=status,
+            reason=_text(out["reason"]).reshape(shape),
+            iterations=iterations,
+            residual=residual,
+            position=self.position.reshape(point),
+            euler=self.euler.reshape(point),
+            x_b=x_b,
+            z_b=z_b,
+            L=L,
         )
+        return _batching.frozen_result(StaticsResult, fields)
+
+
+def _text(reason: np.ndarray) -> np.ndarray:
+    """Reasons as an array of str (they are built as objects, or str where all are empty)."""
+    return reason if reason.dtype.kind == "U" else reason.astype(str)
 
 
 def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, bounds: str) -> Statics:
@@ -397,12 +428,15 @@ def _linear(
     n, m = poses.n, robot.m
     forces = np.empty((4, n, m))
     codes = np.empty((4, n), dtype=np.int64)
+    success = np.empty(n, dtype=bool)
     reals = np.empty((3, n))
     code = _ANALYSIS_CODES[analysis]
     bounds_code = _BOUNDS_CODES[bounds]
     method_code = distribution.METHOD_CODES[method]
     robot_args = (robot.w, robot.tension_min, robot.tension_max)
     bad = [(n, -1)]
+    failed = [0]
+    nonpositive = [0]
 
     def part(a: int, b: int) -> None:
         args = poses.part(a, b).args(robot)
@@ -411,20 +445,21 @@ def _linear(
             qp = distribution.qp_solutions(A, rhs, lo, up, b - a)
         else:
             qp = distribution.no_qp(m)
-        first, cable = core.linear_analysis_batch(
+        first, cable, count, slack = core.linear_analysis_batch(
             code, method_code, bounds_code, *args, *robot_args, *qp, origin[a:b],
-            chords[:, a:b], forces[:, a:b], codes[:, a:b], reals[:, a:b],
+            chords[:, a:b], forces[:, a:b], codes[:, a:b], reals[:, a:b], success[a:b],
         )  # fmt: skip
         if first >= 0:
             bad.append((a + first, cable))
+        failed.append(count)  # (list.append is atomic: threads may share it)
+        nonpositive.append(slack)
 
     # DAQP runs one pose at a time in Python: threads would only contend for the GIL.
-    _batching.run_chunks(part, n, workers=1 if method == "qp" else None)
+    _batching.run_chunks(part, n, threads=method != "qp")
     first, cable = min(bad)
     if first < n:
         _raise_on_exit_point(robot, poses, first, cable)
     status = codes[core.STATUS_ROW]
-    success = status == core.OK
     H, V = forces[core.H_ROW], forces[core.V_ROW]
     tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
     if analysis == "massless":
@@ -432,8 +467,9 @@ def _linear(
     else:
         bounded = H if bounds == "H" else tension_B
         bounds_name, prefix = bounds, "simplified tension distribution"
-    reason = np.full(n, "", dtype=object)
-    for i in [] if success.all() else np.flatnonzero(~success).tolist():
+    # The reasons of the failed poses, in words ("" elsewhere).
+    reason = np.full(n, "", dtype=object) if sum(failed) else np.zeros(n, dtype="<U1")
+    for i in np.flatnonzero(~success).tolist() if sum(failed) else []:
         if status[i] == core.VERTICAL_CABLE:
             reason[i] = (
                 "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
@@ -462,6 +498,8 @@ def _linear(
         reason=reason,
         iterations=np.zeros(n, dtype=int),
         residual=reals[core.RESIDUAL_ROW],
+        every_feasible=sum(failed) == 0,
+        positive_forces=sum(nonpositive) == 0,
     )
 
 
@@ -652,9 +690,7 @@ def _exact(
     ok0 = start["success"]
     H = np.where(ok0[:, None], start["H"], np.nan)
     # Row space of the simplified matrix: H = H_s + Q d keeps the null-space coordinates.
-    _, _, Vt = np.linalg.svd(A_s[ok0])
-    Q = np.full((n, m, 6), np.nan)
-    Q[ok0] = np.swapaxes(Vt[:, :6, :], 1, 2)
+    Q = core_distribution.row_space_batch(A_s)
     V = np.full((n, m), np.nan)
     L0 = np.full((n, m), np.nan)
     converged = np.zeros(n, dtype=bool)
