@@ -305,3 +305,26 @@ def test_blocks_do_not_change_the_answer(robot, rng, monkeypatch):
         for field in ("L0", "V", "tension_A", "eta", "nu_max"):
             np.testing.assert_array_equal(getattr(got[name], field), getattr(ref[name], field))
         np.testing.assert_array_equal(got[name].reason, ref[name].reason)
+
+
+@pytest.mark.parametrize("analysis", ["simplified", "exact"])
+def test_memory_beyond_the_result_does_not_grow_with_the_batch(robot, monkeypatch, analysis):
+    """Blocks of poses keep the temporaries small: the peak of a batch's allocations stays
+    within a few percent of its result (one whole-batch temporary would add a quarter)."""
+    import tracemalloc
+
+    from cablesag.kinematics import inverse
+    from cablesag.statics import analysis as module
+
+    monkeypatch.setattr(inverse, "IK_BLOCK", 1000)
+    monkeypatch.setattr(module, "EXACT_BLOCK", 1000)
+    coms = np.random.default_rng(4).uniform([-4.0, -3.0, 0.3], [4.0, 3.0, 2.5], (20_000, 3))
+    inverse_kinematics(robot, com=coms[:5], mass=MASS, analysis=analysis)  # compiled, warm
+    tracemalloc.start()
+    try:
+        r = inverse_kinematics(robot, com=coms, mass=MASS, analysis=analysis)
+        result, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert r.feasible.all()
+    assert peak - result < 0.08 * result, (peak - result, result)

@@ -487,8 +487,10 @@ def inverse_kinematics(
                 r = block.inverse(name, wanted)
                 if block.everywhere and stop - start == n:
                     lengths[name] = _Lengths.of(r)  # one block solved every pose
-                else:
-                    lengths.setdefault(name, _Lengths.empty(n, m)).fill(start, stop, block, r)
+                    continue
+                if name not in lengths:
+                    lengths[name] = _Lengths.empty(n, m)
+                lengths[name].fill(start, stop, block, r)
     results = {
         name: _model_result(name, fed[feeds[name]], lengths.get(name) or _Lengths.empty(n, m))
         for name in wanted

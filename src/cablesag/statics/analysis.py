@@ -381,19 +381,20 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
     """Run analyses on a flat batch of poses (options checked by `check_options`).
 
     The massless and simplified analyses are one core call per chunk of poses (on threads);
-    the exact one starts from the simplified forces and runs in blocks of `EXACT_BLOCK`.
+    the exact one runs in blocks of `EXACT_BLOCK`, each from the simplified forces of its
+    poses (computed block by block unless the simplified analysis is asked for too).
     """
     n, m = poses.n, robot.m
     origin = np.empty((n, 3))
     chords = np.empty((3, n, m))
     fields: dict[str, dict[str, Any]] = {}
-    linear = [a for a in ("massless", "simplified") if a in analyses]
-    if "exact" in analyses and "simplified" not in linear:
-        linear.append("simplified")
-    for name in linear:
-        fields[name] = _linear(robot, poses, name, method, bounds, origin, chords)
+    for name in ("massless", "simplified"):
+        if name in analyses:
+            fields[name] = _linear(robot, poses, name, method, bounds, origin, chords)
     if "exact" in analyses:
-        fields["exact"] = _exact_blocks(robot, poses, fields["simplified"], chords, bounds)
+        fields["exact"] = _exact_blocks(
+            robot, poses, fields.get("simplified"), origin, chords, method, bounds
+        )
     for out in fields.values():
         out.setdefault("feasible", out["success"])
         out["method"] = method
@@ -410,8 +411,8 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
     return statics
 
 
-def _raise_on_exit_point(robot: Any, poses: Poses, pose: int, cable: int) -> None:
-    index = np.unravel_index(pose, poses.shape) if poses.shape else ()
+def _raise_on_exit_point(robot: Any, shape: tuple[int, ...], pose: int, cable: int) -> None:
+    index = np.unravel_index(pose, shape) if shape else ()
     raise ValueError(on_exit_point_message(robot, cable, tuple(int(i) for i in index)))
 
 
@@ -423,8 +424,13 @@ def _linear(
     bounds: str,
     origin: FloatArray,
     chords: FloatArray,
+    *,
+    shape: tuple[int, ...] | None = None,
+    offset: int = 0,
 ) -> dict[str, Any]:
-    """One linear analysis of every pose (writes origin and chords too)."""
+    """One linear analysis of every pose (writes origin and chords too). ``poses`` may be a
+    block at ``offset`` of a batch of ``shape`` (the error of a cable on its exit point names
+    the pose in the batch)."""
     n, m = poses.n, robot.m
     forces = np.empty((4, n, m))
     codes = np.empty((4, n), dtype=np.int64)
@@ -458,7 +464,7 @@ def _linear(
     _batching.run_chunks(part, n, threads=method != "qp")
     first, cable = min(bad)
     if first < n:
-        _raise_on_exit_point(robot, poses, first, cable)
+        _raise_on_exit_point(robot, poses.shape if shape is None else shape, offset + first, cable)
     status = codes[core.STATUS_ROW]
     H, V = forces[core.H_ROW], forces[core.V_ROW]
     tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
@@ -633,10 +639,17 @@ def _residual(
 
 
 def _exact_blocks(
-    robot: Any, poses: Poses, start: dict[str, Any], chords: FloatArray, bounds: str
+    robot: Any,
+    poses: Poses,
+    start: dict[str, Any] | None,
+    origin: FloatArray,
+    chords: FloatArray,
+    method: str,
+    bounds: str,
 ) -> dict[str, Any]:
     """The exact analysis of every pose, in blocks of `EXACT_BLOCK` poses, from the simplified
-    results ``start``."""
+    results ``start``, or (None) from those of each block, computed there (writing origin and
+    chords): a large batch then holds no simplified forces beyond one block's."""
     n, m = poses.n, robot.m
     out: dict[str, Any] = dict(
         H=np.empty((n, m)),
@@ -652,11 +665,15 @@ def _exact_blocks(
     )
     for a in range(0, n, EXACT_BLOCK):
         b = min(a + EXACT_BLOCK, n)
-        args = poses.part(a, b).args(robot)
+        block = poses.part(a, b)
+        if start is None:
+            part = _linear(robot, block, "simplified", method, bounds, origin[a:b],
+                           chords[:, a:b], shape=poses.shape, offset=a)  # fmt: skip
+        else:
+            part = {k: start[k][a:b] for k in ("success", "H", "reason")}
         A_s, _, _, _, _, h, Rb, w_ext = _system(
-            robot, args, core.SIMPLIFIED, _BOUNDS_CODES[bounds], b - a
+            robot, block.args(robot), core.SIMPLIFIED, _BOUNDS_CODES[bounds], b - a
         )
-        part = {k: start[k][a:b] for k in ("success", "H", "reason")}
         got = _exact(robot, chords[0, a:b], chords[1, a:b], h, Rb, w_ext, A_s, part, bounds)
         for key, arr in out.items():
             arr[a:b] = got[key]
