@@ -26,9 +26,9 @@ OK, DISTRIBUTION_FAILED, VERTICAL_CABLE = 0, 1, 2
 # [m] below this span a cable counts as vertical (L / x_b breaks down).
 X_B_MIN = 1e-9
 # Rows of the forces array of `linear_analysis_batch`, and of its per-pose codes and reals.
-H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW = 0, 1, 2, 3
+H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW, NU_ROW = 0, 1, 2, 3, 4
 STATUS_ROW, DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW = 0, 1, 2, 3
-VALUE_ROW, BOUND_ROW, RESIDUAL_ROW = 0, 1, 2
+VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW = 0, 1, 2, 3
 
 
 @jit
@@ -193,10 +193,12 @@ def linear_analysis_batch(
     in the platform frame [m]; w, tmin, tmax (m,); for `distribution.QP` the solver's results
     qp_t, qp_at_lo, qp_at_up (n, m) and qp_flag (n,), else arrays of 1 row).
 
-    Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L, m], forces (4, n, m) [rows
-    H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW, N], codes (4, n) int64 [STATUS_ROW,
-    DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW], reals (3, n) [VALUE_ROW, BOUND_ROW,
-    RESIDUAL_ROW] and success (n,) bool (status OK). Returns the first pose and cable whose
+    Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L, m], forces (5, n, m) [rows
+    H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW [N], and NU_ROW: the validity indicator
+    nu = w x_b / H (eq. 21) [-]], codes (4, n) int64 [STATUS_ROW, DIST_STATUS_ROW, CABLE_ROW,
+    FLAG_ROW], reals (4, n) [VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW: the largest nu
+    of the pose (eq. 35)] and success (n,) bool (status OK). All forces and nu are NaN where
+    the status is not OK. Returns the first pose and cable whose
     B_i lies on its A_i (L = 0), or (-1, -1); the number of poses whose status is not OK; and
     the number of those OK with a cable of x_b <= 0 or H <= 0 (the cable models' inverses
     need x_b > 0 and H > 0).
@@ -239,11 +241,16 @@ def linear_analysis_batch(
             chords[2, k, i] = L[i]
         failed += status != OK
         success[k] = status == OK
-        if status == OK:
-            for i in range(m):
-                if not (x_b[i] > 0.0 and forces[H_ROW, k, i] > 0.0):
-                    nonpositive += 1
-                    break
+        positive = True
+        nu_max = -math.inf
+        for i in range(m):
+            nu = w[i] * x_b[i] / forces[H_ROW, k, i]
+            forces[NU_ROW, k, i] = nu
+            if nu_max == nu_max and not nu <= nu_max:  # NaN spreads, as numpy's max
+                nu_max = nu
+            positive = positive and x_b[i] > 0.0 and forces[H_ROW, k, i] > 0.0
+        reals[NU_MAX_ROW, k] = nu_max if status == OK else math.nan
+        nonpositive += status == OK and not positive
         codes[STATUS_ROW, k] = status
         codes[DIST_STATUS_ROW, k] = d_status
         codes[CABLE_ROW, k] = cable

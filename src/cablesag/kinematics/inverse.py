@@ -191,7 +191,7 @@ def _feeding_analysis(model: str, analysis: str) -> str:
 IK_BLOCK = 16384
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class _Feed:
     """What every model fed by one static analysis shares: its flat results, and nu (the same
     H and span for every model)."""
@@ -209,17 +209,20 @@ class _Feed:
         flat = solved.fields[name]
         statics = solved.result(name)
         shape = statics.feasible.shape
-        nu = np.multiply(robot.w, solved.x_b)
-        nu /= flat["H"]
-        m = nu.shape[-1]
+        if "nu" in flat:  # the linear analyses give it
+            nu, nu_max = flat["nu"], flat["nu_max"]
+        else:
+            nu = np.multiply(robot.w, solved.x_b)
+            nu /= flat["H"]
+            nu_max = nu.max(axis=1)
         return cls(
             robot=robot,
             flat=flat,
             statics=statics,
             x_b=solved.x_b,
             z_b=solved.z_b,
-            nu=nu.reshape(*shape, m),
-            nu_max=nu.max(axis=1).reshape(shape),
+            nu=nu.reshape(statics.H.shape),
+            nu_max=nu_max.reshape(shape),
         )
 
     def block(self, start: int, stop: int) -> _Block:
@@ -246,7 +249,7 @@ def _per_cable(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
     return values.reshape(1, -1) if shape[0] == 1 else np.broadcast_to(values, shape)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class _Block:
     """The forces of a block of poses as the cable models' kernels take them."""
 
@@ -275,7 +278,7 @@ class _Block:
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class _Lengths:
     """One model's lengths and forces at every pose, filled block by block (flat)."""
 
@@ -283,7 +286,7 @@ class _Lengths:
     V: FloatArray
     tension_A: FloatArray
     tension_B: FloatArray
-    converged: np.ndarray  # (n,)
+    converged: np.ndarray | None  # (n,); None: every pose converged
 
     @classmethod
     def empty(cls, n: int, m: int) -> _Lengths:
@@ -295,15 +298,20 @@ class _Lengths:
     def of(cls, r: cables.InverseResult) -> _Lengths:
         """The inverse of a block that solved every pose of the batch, as it is (no copy: the
         models' arrays, which they may share, e.g. the hefty orders' V)."""
-        L0, V, tension_A, tension_B = (
-            np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
+        conv = np.asarray(r.converged, dtype=bool)
+        f64 = np.float64
+        return cls(
+            np.asarray(r.L0, dtype=f64),
+            np.asarray(r.V, dtype=f64),
+            np.asarray(r.tension_A, dtype=f64),
+            np.asarray(r.tension_B, dtype=f64),
+            None if conv.all() else np.asarray(conv.all(axis=-1)),
         )
-        converged = np.asarray(np.asarray(r.converged, dtype=bool).all(axis=-1))
-        return cls(L0, V, tension_A, tension_B, converged)
 
     def fill(self, start: int, stop: int, block: _Block, r: cables.InverseResult) -> None:
         """Store a block's inverse (NaN at the poses it did not solve)."""
         conv = np.asarray(r.converged, dtype=bool).all(axis=-1)
+        assert self.converged is not None  # (made by `empty`)
         fields = (self.L0, self.V, self.tension_A, self.tension_B)
         values = (r.L0, r.V, r.tension_A, r.tension_B)
         if block.everywhere:
@@ -326,7 +334,7 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
     feasible = statics.feasible
     reason = statics.reason
     converged = lengths.converged
-    if not converged.all():
+    if converged is not None and not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged
         L0, V, tA, tB = (np.where(bad[:, None], np.nan, a) for a in (L0, V, tA, tB))

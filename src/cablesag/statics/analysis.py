@@ -163,7 +163,7 @@ class StaticsResult:
 # Inputs (internal interface)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class Poses:
     """A validated batch of poses, flat: what `prepare_poses` makes of a public call's inputs.
 
@@ -297,7 +297,7 @@ def prepare_poses(
 # The analyses on flat batches (internal interface)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class Statics:
     """Static analyses of a flat batch of poses (what `solve` returns).
 
@@ -311,7 +311,8 @@ class Statics:
         Cable-plane span, height of B above A and chord [m].
     fields : dict of str to dict
         Per analysis, the fields of `StaticsResult` flat ((n, m) per cable, (n,) per pose),
-        and two flags of the linear analyses: ``every_feasible`` (every pose) and
+        and, from the linear analyses, ``nu`` (n, m) and ``nu_max`` (n,) (w x_b / H, eq. 21 and
+        35; NaN where infeasible) and two flags: ``every_feasible`` (every pose) and
         ``positive_forces`` (x_b > 0 and H > 0 at every cable of every feasible pose).
     """
 
@@ -432,10 +433,10 @@ def _linear(
     block at ``offset`` of a batch of ``shape`` (the error of a cable on its exit point names
     the pose in the batch)."""
     n, m = poses.n, robot.m
-    forces = np.empty((4, n, m))
+    forces = np.empty((5, n, m))
     codes = np.empty((4, n), dtype=np.int64)
     success = np.empty(n, dtype=bool)
-    reals = np.empty((3, n))
+    reals = np.empty((4, n))
     code = _ANALYSIS_CODES[analysis]
     bounds_code = _BOUNDS_CODES[bounds]
     method_code = distribution.METHOD_CODES[method]
@@ -506,6 +507,8 @@ def _linear(
         residual=reals[core.RESIDUAL_ROW],
         every_feasible=sum(failed) == 0,
         positive_forces=sum(nonpositive) == 0,
+        nu=forces[core.NU_ROW],
+        nu_max=reals[core.NU_MAX_ROW],
     )
 
 
