@@ -14,7 +14,9 @@ On the same random poses of CoGiRo (8 cables, 500 kg, bounds 100-5000 N), in the
 and prints poses per second and the ratios. The baselines run on the first ``--baseline-poses``
 poses; rates are per pose, so the ratios compare like with like. As a check it also reports
 how often ``feasible`` agrees with linprog, and the largest difference between the QP
-solutions of DAQP (cablesag) and SLSQP.
+solutions of DAQP (cablesag) and SLSQP. Batches run on one thread per core and on one
+(``cablesag._batching.CHUNK`` set above the batch), and the first call of a fresh process is
+timed with an empty and with a filled kernel cache.
 """
 
 from __future__ import annotations
@@ -29,8 +31,9 @@ from rich.table import Table
 from scipy.optimize import linprog, minimize
 
 import cablesag
-from cablesag import geometry
+from cablesag import _batching, geometry
 from cablesag.statics.distribution import METHODS, distribute, feasible
+from first_call import report
 
 MASS = 500.0  # [kg]
 
@@ -124,6 +127,13 @@ def main(argv: list[str] | None = None) -> None:
     single["feasible"] = best_of(lambda: feasible(W[0], f[0], lo, up), 50 * args.repeat)
     t = best_of(lambda: feasible(*system(robot, pos, euler), lo, up), args.repeat)
     rates["feasible + geometry"] = args.n / t
+    chunk = _batching.CHUNK
+    _batching.CHUNK = args.n  # one chunk: one thread
+    one_thread = {
+        "polygon": args.n / best_of(lambda: distribute(W, f, lo, up), args.repeat),
+        "feasible": args.n / best_of(lambda: feasible(W, f, lo, up), args.repeat),
+    }
+    _batching.CHUNK = chunk
 
     def loop(fn):
         return [fn(W[j], f[j], lo, up) for j in range(nb)]
@@ -176,6 +186,11 @@ def main(argv: list[str] | None = None) -> None:
             f"{rates[name] / base_rates[base]:,.0f}x",
         )
     console.print(table)
+    for name, rate in one_thread.items():
+        console.print(
+            f"{name}, {args.n} poses on one thread: {rate:,.0f} poses/s "
+            f"({rates[name] / rate:.2f}x on every core)"
+        )
     for name in ("polygon", "feasible"):
         console.print(
             f"one pose, {name}: {single[name] * 1e6:,.0f} us vs linprog "
@@ -187,6 +202,15 @@ def main(argv: list[str] | None = None) -> None:
         f"({lp_feas.mean():.0%} feasible); QP DAQP vs SLSQP: max |dt| = {qp_diff:.2e} N on "
         f"{both.sum()} poses; polygon: {poly.success.mean():.1%} feasible, "
         f"max |W t - f| = {resid:.1e}"
+    )
+    console.print(
+        report(
+            "distribute, one pose",
+            "from cablesag import geometry\n"
+            "from cablesag.statics.distribution import distribute\n"
+            "W = geometry.wrench_matrix(geometry.cable_geometry(robot, [0.0, 0.0, 1.0]))\n"
+            "distribute(W, -geometry.external_wrench(robot, mass=500.0), 100.0, 5000.0)",
+        )
     )
 
 

@@ -12,7 +12,8 @@ What is timed, on the same random poses in the same run:
   point by ``scipy.optimize.linprog`` (HiGHS);
 - full inverse kinematics for one pose (the median time of repeated calls, over several poses)
   and for N poses, for the default model (hefty-r2) and for every model at once (``--ik-only``:
-  just these, without the baselines);
+  just these, without the baselines), and the first call of a fresh process with an empty and
+  with a filled kernel cache;
 - the baseline IK per pose: the SLSQP distribution, then hefty-r2's eq. 31 (order 2) in numpy
   and the elastic catenary's L0 by ``scipy.optimize.fsolve`` on Irvine's equations per cable.
 
@@ -34,8 +35,10 @@ from scipy.optimize import fsolve, linprog, minimize
 import cablesag
 from cablesag.kinematics.inverse import CableModelValidityWarning, inverse_kinematics
 from cablesag.statics.analysis import tension_distribution
+from first_call import report
 
 MASS = 210.0  # [kg], the paper's Table I
+IK_FIRST_CALL = "cablesag.inverse_kinematics(robot, com=(0.0, 0.0, 1.0), mass=210.0)"
 
 
 def best_of(fn: Callable[[], object], repeat: int) -> float:
@@ -215,6 +218,7 @@ def main() -> None:
             f"{args.poses / times['batch']:.4g} poses/s (hefty-r2), "
             f"{args.poses / times['batch_all']:.4g} poses/s (all models)"
         )
+        print(report("IK, one pose", IK_FIRST_CALL))
         return
     rows: list[tuple[str, float, float, float | None]] = []
 
@@ -285,6 +289,7 @@ def main() -> None:
         f"feasibility agrees with linprog on {100 * agree_feasible:.1f}% of poses; "
         f"|L0 - baseline| max {dr2:.2e} m (hefty-r2), {dec:.2e} m (elastic catenary)"
     )
+    print(report("IK, one pose", IK_FIRST_CALL))
 
 
 if __name__ == "__main__":

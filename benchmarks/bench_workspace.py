@@ -14,7 +14,8 @@ In one run, on CoGiRo at orientation 0 (centre-of-mass grid over its workspace b
 - with ``--large``, a 1e7-point grid through ``compute_workspace`` (three regions and margins)
   with its peak memory; with ``--dask``, the same million points on a LocalCluster.
 
-Absolute times on a shared machine are noisy: each timing is the best of a few repeats.
+Absolute times on a shared machine are noisy: each timing is the best of a few repeats. The
+first call of a fresh process is timed with an empty and with a filled kernel cache.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from scipy.optimize import linprog
 import cablesag
 from cablesag import geometry as geo
 from cablesag.workspace import Grid, compute_workspace, make_grid, wrench_feasible
+from first_call import report
 
 
 def best(fn: Callable[[], Any], repeat: int = 3) -> tuple[float, Any]:
@@ -127,6 +129,7 @@ def main() -> None:
             f"{100 * frac:>8.1f}%"
         )
 
+    print(report("one point", "cablesag.wrench_feasible(robot, [[0.0, 0.0, 1.0]])"))
     t_ws, res = best(lambda: compute_workspace(robot, grid, mass=mass, nu_min=0.02), repeat=1)
     print(f"\ncompute_workspace (3 regions + margins, nu_min 0.02): {grid.size / t_ws:,.0f} pts/s")
     if args.dask:

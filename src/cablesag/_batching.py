@@ -24,7 +24,7 @@ T = TypeVar("T")
 
 # Items per chunk of a threaded batch: large enough that a thread's start costs nothing, small
 # enough that the chunks' temporaries stay in cache.
-CHUNK = 4096
+CHUNK = 1024
 
 
 def flat_rows(

@@ -193,14 +193,17 @@ IK_BLOCK = 16384
 
 @dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class _Feed:
-    """What every model fed by one static analysis shares: its flat results, and nu (the same
-    H and span for every model)."""
+    """What every model fed by one static analysis shares: its results, and nu (the same H and
+    span for every model)."""
 
     robot: Any
-    flat: dict[str, Any]
+    flat: dict[str, Any]  # the analysis' fields, in the batch's shape
     statics: StaticsResult
+    shaped: tuple[FloatArray, FloatArray, FloatArray]  # x_b, z_b, H (..., m)
     x_b: FloatArray  # (n, m)
     z_b: FloatArray  # (n, m)
+    H: FloatArray  # (n, m)
+    feasible: np.ndarray  # (n,)
     nu: FloatArray  # (..., m)
     nu_max: FloatArray  # (...)
 
@@ -208,33 +211,39 @@ class _Feed:
     def of(cls, robot: Any, solved: static_analysis.Statics, name: str) -> _Feed:
         flat = solved.fields[name]
         statics = solved.result(name)
-        shape = statics.feasible.shape
         if "nu" in flat:  # the linear analyses give it
             nu, nu_max = flat["nu"], flat["nu_max"]
         else:
-            nu = np.multiply(robot.w, solved.x_b)
-            nu /= flat["H"]
-            nu_max = nu.max(axis=1)
+            nu = np.multiply(robot.w, statics.x_b)
+            nu /= statics.H
+            nu_max = nu.max(axis=-1)
+        n, m = statics.feasible.size, statics.H.shape[-1]
         return cls(
             robot=robot,
             flat=flat,
             statics=statics,
-            x_b=solved.x_b,
-            z_b=solved.z_b,
-            nu=nu.reshape(statics.H.shape),
-            nu_max=nu_max.reshape(shape),
+            shaped=(statics.x_b, statics.z_b, statics.H),
+            x_b=statics.x_b.reshape(n, m),
+            z_b=statics.z_b.reshape(n, m),
+            H=statics.H.reshape(n, m),
+            feasible=statics.feasible.reshape(n),
+            nu=nu,
+            nu_max=nu_max,
         )
 
     def block(self, start: int, stop: int) -> _Block:
-        """The forces of poses start:stop as the models' kernels take them."""
+        """The forces of poses start:stop as the models' kernels take them (in the batch's
+        shape when the block is the batch and every pose is feasible)."""
         flat = self.flat
-        x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, flat["H"]))
-        ok = flat["feasible"][start:stop]
-        whole = start == 0 and stop == len(self.x_b)
-        everywhere = flat.get("every_feasible", False) if whole else False
-        everywhere = everywhere or bool(ok.all())
-        if not everywhere:
-            x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
+        ok = self.feasible[start:stop]
+        if start == 0 and stop == len(self.feasible) and flat.get("every_feasible", False):
+            x_b, z_b, H = self.shaped
+            everywhere = True
+        else:
+            x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, self.H))
+            everywhere = bool(ok.all())
+            if not everywhere:
+                x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
         # The analyses give finite spans and forces, and the robot's EA and w are checked;
         # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
         checked = flat.get("positive_forces", False) or bool(
@@ -245,8 +254,8 @@ class _Feed:
 
 
 def _per_cable(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
-    """Per-cable robot data (m,) in the shape (k, m) of a block's forces (a view)."""
-    return values.reshape(1, -1) if shape[0] == 1 else np.broadcast_to(values, shape)
+    """Per-cable robot data (m,) in the shape (..., m) of a block's forces (a view)."""
+    return values if len(shape) == 1 else np.broadcast_to(values, shape)
 
 
 @dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
@@ -329,34 +338,39 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
     """One cable model's result from its lengths and the statics that fed it."""
     statics = feed.statics
     shape = statics.feasible.shape
-    m = lengths.L0.shape[1]
-    L0, V, tA, tB = lengths.L0, lengths.V, lengths.tension_A, lengths.tension_B
+    per_cable = statics.H.shape
+
+    def cabled(a: FloatArray) -> FloatArray:
+        return a if a.shape == per_cable else a.reshape(per_cable)
+
+    L0, V, tA, tB = (
+        cabled(a) for a in (lengths.L0, lengths.V, lengths.tension_A, lengths.tension_B)
+    )
     feasible = statics.feasible
     reason = statics.reason
     converged = lengths.converged
     if converged is not None and not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
-        bad = ~converged
-        L0, V, tA, tB = (np.where(bad[:, None], np.nan, a) for a in (L0, V, tA, tB))
-        feasible = feasible & ~bad.reshape(shape)
-        text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
+        bad = ~converged.reshape(shape)
+        L0, V, tA, tB = (np.where(bad[..., None], np.nan, a) for a in (L0, V, tA, tB))
+        feasible = feasible & ~bad
+        text = reason.astype(object)  # a copy, wide enough for any text
         text[bad] = f"the {name} inverse did not converge"
-        reason = text.astype(str).reshape(shape)
+        reason = text.astype(str)
     eta = np.maximum(tA, tB)
     eta /= feed.robot.EA
-    per_cable = (*shape, m)
     fields = dict(
         model=name,
         analysis=feed.flat["analysis"],
-        L0=L0.reshape(per_cable),
+        L0=L0,
         H=statics.H,
-        V=V.reshape(per_cable),
-        tension_A=tA.reshape(per_cable),
-        tension_B=tB.reshape(per_cable),
+        V=V,
+        tension_A=tA,
+        tension_B=tB,
         nu=feed.nu,
-        eta=eta.reshape(per_cable),
+        eta=eta,
         nu_max=feed.nu_max,
-        eta_max=eta.max(axis=1).reshape(shape),
+        eta_max=eta.max(axis=-1),
         feasible=feasible,
         reason=reason,
         statics=statics,

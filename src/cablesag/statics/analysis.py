@@ -197,8 +197,8 @@ class Poses:
     applied: FloatArray
 
     def part(self, start: int, stop: int) -> Poses:
-        """Poses start:stop, as a flat batch of their own."""
-        if start == 0 and stop == self.n:
+        """Poses start:stop, as a flat batch of their own (shape (stop - start,))."""
+        if start == 0 and stop == self.n and self.shape == (self.n,):
             return self
         rows = _batching.rows
         return Poses(
@@ -211,17 +211,20 @@ class Poses:
             applied=rows(self.applied, start, stop),
         )
 
-    def args(self, robot: Any) -> tuple[Any, ...]:
-        """The pose arguments of the core's batch kernels (exits to applied)."""
+    def args(self, robot: Any, start: int = 0, stop: int | None = None) -> tuple[Any, ...]:
+        """The pose arguments of the core's batch kernels (exits to applied), of poses
+        start:stop (default all)."""
+        stop = self.n if stop is None else stop
+        rows = _batching.rows
         return (
             np.ascontiguousarray(robot.anchors)[None],
             np.ascontiguousarray(robot.attachments),
             np.ascontiguousarray(robot.com, dtype=np.float64),
-            self.point,
+            rows(self.point, start, stop),
             self.from_com,
-            self.euler,
-            self.weight,
-            self.applied,
+            rows(self.euler, start, stop),
+            rows(self.weight, start, stop),
+            rows(self.applied, start, stop),
         )
 
 
@@ -299,19 +302,20 @@ def prepare_poses(
 
 @dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class Statics:
-    """Static analyses of a flat batch of poses (what `solve` returns).
+    """Static analyses of a batch of poses (what `solve` returns), in the batch's shape ``...``
+    (``reshape(n, ...)`` of any array is a view: its flat form).
 
     Attributes
     ----------
     shape : tuple of int
-        Batch shape of the call.
-    position, euler : ndarray, shape (n, 3)
+        Batch shape of the call (n poses).
+    position, euler : ndarray, shape (..., 3)
         Platform origin [m] and Euler angles [rad] of every pose.
-    x_b, z_b, L : ndarray, shape (n, m)
+    x_b, z_b, L : ndarray, shape (..., m)
         Cable-plane span, height of B above A and chord [m].
     fields : dict of str to dict
-        Per analysis, the fields of `StaticsResult` flat ((n, m) per cable, (n,) per pose),
-        and, from the linear analyses, ``nu`` (n, m) and ``nu_max`` (n,) (w x_b / H, eq. 21 and
+        Per analysis, the fields of `StaticsResult` ((..., m) per cable, (...) per pose), and,
+        from the linear analyses, ``nu`` (..., m) and ``nu_max`` (...) (w x_b / H, eq. 21 and
         35; NaN where infeasible) and two flags: ``every_feasible`` (every pose) and
         ``positive_forces`` (x_b > 0 and H > 0 at every cable of every feasible pose).
     """
@@ -326,49 +330,29 @@ class Statics:
 
     def result(self, analysis: str) -> StaticsResult:
         """The `StaticsResult` of one analysis, in the batch shape."""
-        shape = self.shape
         out = self.fields[analysis]
-        cable = (*shape, self.x_b.shape[-1])
-        point = (*shape, 3)
-        H, V, tension_B, tension_A, bounded, x_b, z_b, L = (
-            a.reshape(cable)
-            for a in (
-                out["H"], out["V"], out["tension_B"], out["tension_A"], out["bounded"],
-                self.x_b, self.z_b, self.L,
-            )
-        )  # fmt: skip
-        success, feasible, status, iterations, residual = (
-            a.reshape(shape)
-            for a in (
-                out["success"],
-                out["feasible"],
-                out["status"],
-                out["iterations"],
-                out["residual"],
-            )
-        )
         fields = dict(
             analysis=analysis,
             method=out["method"],
             bounds=out["bounds"],
-            H=H,
-            V=V,
-            tension_B=tension_B,
-            tension_A=tension_A,
-            bounded=bounded,
+            H=out["H"],
+            V=out["V"],
+            tension_B=out["tension_B"],
+            tension_A=out["tension_A"],
+            bounded=out["bounded"],
             lower=out["lower"],
             upper=out["upper"],
-            success=success,
-            feasible=feasible,
-            status=status,
-            reason=_text(out["reason"]).reshape(shape),
-            iterations=iterations,
-            residual=residual,
-            position=self.position.reshape(point),
-            euler=self.euler.reshape(point),
-            x_b=x_b,
-            z_b=z_b,
-            L=L,
+            success=out["success"],
+            feasible=out["feasible"],
+            status=out["status"],
+            reason=_text(out["reason"]),
+            iterations=out["iterations"],
+            residual=out["residual"],
+            position=self.position,
+            euler=self.euler,
+            x_b=self.x_b,
+            z_b=self.z_b,
+            L=self.L,
         )
         return _batching.frozen_result(StaticsResult, fields)
 
@@ -385,21 +369,26 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
     the exact one runs in blocks of `EXACT_BLOCK`, each from the simplified forces of its
     poses (computed block by block unless the simplified analysis is asked for too).
     """
-    n, m = poses.n, robot.m
-    origin = np.empty((n, 3))
-    chords = np.empty((3, n, m))
+    n, m, shape = poses.n, robot.m, poses.shape
+    # Results in the batch's shape; the kernels write them through flat views.
+    origin = np.empty((*shape, 3))
+    chords = np.empty((3, *shape, m))
+    origin_flat, chords_flat = origin.reshape(n, 3), chords.reshape(3, n, m)
     fields: dict[str, dict[str, Any]] = {}
     for name in ("massless", "simplified"):
         if name in analyses:
-            fields[name] = _linear(robot, poses, name, method, bounds, origin, chords)
+            fields[name] = _linear(robot, poses, name, method, bounds, origin_flat, chords_flat)
     if "exact" in analyses:
         fields["exact"] = _exact_blocks(
-            robot, poses, fields.get("simplified"), origin, chords, method, bounds
+            robot, poses, fields.get("simplified"), origin_flat, chords_flat, method, bounds
         )
     for out in fields.values():
         out.setdefault("feasible", out["success"])
         out["method"] = method
-    euler = poses.euler if len(poses.euler) == n else np.broadcast_to(poses.euler, (n, 3))
+    if len(poses.euler) == n:
+        euler = poses.euler.reshape(*shape, 3)
+    else:
+        euler = np.broadcast_to(poses.euler[0], (*shape, 3))
     statics = Statics(
         shape=poses.shape,
         position=origin,
@@ -426,17 +415,20 @@ def _linear(
     origin: FloatArray,
     chords: FloatArray,
     *,
-    shape: tuple[int, ...] | None = None,
+    batch_shape: tuple[int, ...] | None = None,
     offset: int = 0,
 ) -> dict[str, Any]:
-    """One linear analysis of every pose (writes origin and chords too). ``poses`` may be a
-    block at ``offset`` of a batch of ``shape`` (the error of a cable on its exit point names
-    the pose in the batch)."""
-    n, m = poses.n, robot.m
-    forces = np.empty((5, n, m))
-    codes = np.empty((4, n), dtype=np.int64)
-    success = np.empty(n, dtype=bool)
-    reals = np.empty((4, n))
+    """One linear analysis of every pose: its fields in the poses' shape, and origin (n, 3)
+    and chords (3, n, m) written (flat). ``poses`` may be a block at ``offset`` of a batch of
+    ``batch_shape`` (the error of a cable on its exit point names the pose in the batch)."""
+    n, m, shape = poses.n, robot.m, poses.shape
+    forces = np.empty((5, *shape, m))
+    codes = np.empty((4, *shape), dtype=np.int64)
+    success = np.empty(shape, dtype=bool)
+    reals = np.empty((4, *shape))
+    # The kernel writes the results in the batch's shape through flat views.
+    forces_f, codes_f = forces.reshape(5, n, m), codes.reshape(4, n)
+    success_f, reals_f = success.reshape(n), reals.reshape(4, n)
     code = _ANALYSIS_CODES[analysis]
     bounds_code = _BOUNDS_CODES[bounds]
     method_code = distribution.METHOD_CODES[method]
@@ -446,7 +438,7 @@ def _linear(
     nonpositive = [0]
 
     def part(a: int, b: int) -> None:
-        args = poses.part(a, b).args(robot)
+        args = poses.args(robot, a, b)
         if method == "qp":
             A, rhs, lo, up = _system(robot, args, code, bounds_code, b - a)[:4]
             qp = distribution.qp_solutions(A, rhs, lo, up, b - a)
@@ -454,7 +446,7 @@ def _linear(
             qp = distribution.no_qp(m)
         first, cable, count, slack = core.linear_analysis_batch(
             code, method_code, bounds_code, *args, *robot_args, *qp, origin[a:b],
-            chords[:, a:b], forces[:, a:b], codes[:, a:b], reals[:, a:b], success[a:b],
+            chords[:, a:b], forces_f[:, a:b], codes_f[:, a:b], reals_f[:, a:b], success_f[a:b],
         )  # fmt: skip
         if first >= 0:
             bad.append((a + first, cable))
@@ -465,7 +457,8 @@ def _linear(
     _batching.run_chunks(part, n, threads=method != "qp")
     first, cable = min(bad)
     if first < n:
-        _raise_on_exit_point(robot, poses.shape if shape is None else shape, offset + first, cable)
+        where = poses.shape if batch_shape is None else batch_shape
+        _raise_on_exit_point(robot, where, offset + first, cable)
     status = codes[core.STATUS_ROW]
     H, V = forces[core.H_ROW], forces[core.V_ROW]
     tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
@@ -475,20 +468,21 @@ def _linear(
         bounded = H if bounds == "H" else tension_B
         bounds_name, prefix = bounds, "simplified tension distribution"
     # The reasons of the failed poses, in words ("" elsewhere).
-    reason = np.full(n, "", dtype=object) if sum(failed) else np.zeros(n, dtype="<U1")
-    for i in np.flatnonzero(~success).tolist() if sum(failed) else []:
-        if status[i] == core.VERTICAL_CABLE:
-            reason[i] = (
+    reason = np.full(shape, "", dtype=object) if sum(failed) else np.zeros(shape, dtype="<U1")
+    text = reason.reshape(n)
+    for i in np.flatnonzero(~success_f).tolist() if sum(failed) else []:
+        if codes_f[core.STATUS_ROW, i] == core.VERTICAL_CABLE:
+            text[i] = (
                 "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
             )
             continue
-        reason[i] = f"{prefix} failed: " + distribution.status_message(
+        text[i] = f"{prefix} failed: " + distribution.status_message(
             method,
-            int(codes[core.DIST_STATUS_ROW, i]),
-            int(codes[core.CABLE_ROW, i]),
-            float(reals[core.VALUE_ROW, i]),
-            float(reals[core.BOUND_ROW, i]),
-            int(codes[core.FLAG_ROW, i]),
+            int(codes_f[core.DIST_STATUS_ROW, i]),
+            int(codes_f[core.CABLE_ROW, i]),
+            float(reals_f[core.VALUE_ROW, i]),
+            float(reals_f[core.BOUND_ROW, i]),
+            int(codes_f[core.FLAG_ROW, i]),
         )
     return dict(
         analysis=analysis,
@@ -503,7 +497,7 @@ def _linear(
         success=success,
         status=status,
         reason=reason,
-        iterations=np.zeros(n, dtype=int),
+        iterations=np.zeros(shape, dtype=int),
         residual=reals[core.RESIDUAL_ROW],
         every_feasible=sum(failed) == 0,
         positive_forces=sum(nonpositive) == 0,
@@ -653,32 +647,38 @@ def _exact_blocks(
     """The exact analysis of every pose, in blocks of `EXACT_BLOCK` poses, from the simplified
     results ``start``, or (None) from those of each block, computed there (writing origin and
     chords): a large batch then holds no simplified forces beyond one block's."""
-    n, m = poses.n, robot.m
+    n, m, shape = poses.n, robot.m, poses.shape
     out: dict[str, Any] = dict(
-        H=np.empty((n, m)),
-        V=np.empty((n, m)),
-        tension_B=np.empty((n, m)),
-        tension_A=np.empty((n, m)),
-        success=np.empty(n, dtype=bool),
-        feasible=np.empty(n, dtype=bool),
-        status=np.empty(n, dtype=np.int64),
-        reason=np.empty(n, dtype=object),
-        iterations=np.empty(n, dtype=int),
-        residual=np.empty(n),
+        H=np.empty((*shape, m)),
+        V=np.empty((*shape, m)),
+        tension_B=np.empty((*shape, m)),
+        tension_A=np.empty((*shape, m)),
+        success=np.empty(shape, dtype=bool),
+        feasible=np.empty(shape, dtype=bool),
+        status=np.empty(shape, dtype=np.int64),
+        reason=np.empty(shape, dtype=object),
+        iterations=np.empty(shape, dtype=int),
+        residual=np.empty(shape),
     )
+    flat = {key: arr.reshape(n, *arr.shape[len(shape) :]) for key, arr in out.items()}
+    if start is not None:
+        start = {
+            k: start[k].reshape(n, *start[k].shape[len(shape) :])
+            for k in ("success", "H", "reason")
+        }
     for a in range(0, n, EXACT_BLOCK):
         b = min(a + EXACT_BLOCK, n)
         block = poses.part(a, b)
         if start is None:
             part = _linear(robot, block, "simplified", method, bounds, origin[a:b],
-                           chords[:, a:b], shape=poses.shape, offset=a)  # fmt: skip
+                           chords[:, a:b], batch_shape=shape, offset=a)  # fmt: skip
         else:
             part = {k: start[k][a:b] for k in ("success", "H", "reason")}
         A_s, _, _, _, _, h, Rb, w_ext = _system(
             robot, block.args(robot), core.SIMPLIFIED, _BOUNDS_CODES[bounds], b - a
         )
         got = _exact(robot, chords[0, a:b], chords[1, a:b], h, Rb, w_ext, A_s, part, bounds)
-        for key, arr in out.items():
+        for key, arr in flat.items():
             arr[a:b] = got[key]
     out.update(
         analysis="exact",
