@@ -232,12 +232,14 @@ class _Feed:
         )
 
     def block(self, start: int, stop: int) -> _Block:
-        """The forces of poses start:stop as the models' kernels take them (in the batch's
-        shape when the block is the batch and every pose is feasible)."""
+        """The forces of poses start:stop as the models' kernels take them, (k, m) (or (m,)
+        for one feasible pose)."""
         flat = self.flat
         ok = self.feasible[start:stop]
         if start == 0 and stop == len(self.feasible) and flat.get("every_feasible", False):
-            x_b, z_b, H = self.shaped
+            # one pose as (m,) (its results then need no reshape), a batch as (n, m)
+            one = self.shaped[0].ndim == 1
+            x_b, z_b, H = self.shaped if one else (self.x_b, self.z_b, self.H)
             everywhere = True
         else:
             x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, self.H))
@@ -254,7 +256,7 @@ class _Feed:
 
 
 def _per_cable(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
-    """Per-cable robot data (m,) in the shape (..., m) of a block's forces (a view)."""
+    """Per-cable robot data (m,) in the shape (m,) or (k, m) of a block's forces (a view)."""
     return values if len(shape) == 1 else np.broadcast_to(values, shape)
 
 

@@ -804,7 +804,6 @@ def _exact(
         reason=reason,
         iterations=iterations,
         residual=residual,
-        _L0=L0,
     )
 
 

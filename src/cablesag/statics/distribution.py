@@ -430,50 +430,43 @@ def distribute(
         )
     size = math.prod(batch)
     k = m - n
-    out = DistributionResult(
-        tensions=np.empty((size, m)),
-        success=np.empty(size, dtype=bool),
-        status=np.empty(size, dtype=np.int8),
-        method=method,
-        t_p=np.empty((size, m)),
-        N=np.empty((size, m, k)),
-        lam=np.empty((size, k)),
-        _cable=np.empty(size, dtype=np.intp),
-        _value=np.empty(size),
-        _bound=np.empty(size),
-        _flag=np.empty(size, dtype=np.intp),
+    t, t_p, N, lam = (
+        np.empty((size, m)),
+        np.empty((size, m)),
+        np.empty((size, m, k)),
+        np.empty((size, k)),
     )
+    status = np.empty(size, dtype=np.int8)
+    area, value, bound = np.empty(size), np.empty(size), np.empty(size)
+    cable, flag = np.empty(size, dtype=np.intp), np.empty(size, dtype=np.intp)
     qp = qp_solutions(Wb, fb, lob, upb, size) if method == "qp" else no_qp(m)
     code = METHOD_CODES[method]
-    area = np.empty(size)
 
     def part(a: int, b: int) -> None:
         rows = _batching.rows
         core.distribute_batch(
             rows(Wb, a, b), rows(fb, a, b), rows(lob, a, b), rows(upb, a, b), code,
-            *(rows(x, a, b) for x in qp), out.tensions[a:b], out.t_p[a:b], out.N[a:b],
-            out.lam[a:b], out.status[a:b], area[a:b], out._cable[a:b], out._value[a:b],
-            out._bound[a:b], out._flag[a:b],
+            *(rows(x, a, b) for x in qp), t[a:b], t_p[a:b], N[a:b], lam[a:b], status[a:b],
+            area[a:b], cable[a:b], value[a:b], bound[a:b], flag[a:b],
         )  # fmt: skip
 
     _batching.run_chunks(part, size)
-    np.equal(out.status, int(DistributionStatus.SUCCESS), out=out.success)
-    degenerate = np.flatnonzero(out.status == int(DistributionStatus.DEGENERATE))
+    degenerate = np.flatnonzero(status == int(DistributionStatus.DEGENERATE))
     if degenerate.size:
-        out.tensions[degenerate] = _least_squares_compromise(Wb, fb, lob, upb, degenerate)
+        t[degenerate] = _least_squares_compromise(Wb, fb, lob, upb, degenerate)
     return DistributionResult(
-        tensions=out.tensions.reshape(*batch, m),
-        success=out.success.reshape(batch),
-        status=out.status.reshape(batch),
+        tensions=t.reshape(*batch, m),
+        success=(status == int(DistributionStatus.SUCCESS)).reshape(batch),
+        status=status.reshape(batch),
         method=method,
-        t_p=out.t_p.reshape(*batch, m),
-        N=out.N.reshape(*batch, m, k),
-        lam=out.lam.reshape(*batch, k),
+        t_p=t_p.reshape(*batch, m),
+        N=N.reshape(*batch, m, k),
+        lam=lam.reshape(*batch, k),
         area=area.reshape(batch) if method == "polygon" else None,
-        _cable=out._cable.reshape(batch),
-        _value=out._value.reshape(batch),
-        _bound=out._bound.reshape(batch),
-        _flag=out._flag.reshape(batch),
+        _cable=cable.reshape(batch),
+        _value=value.reshape(batch),
+        _bound=bound.reshape(batch),
+        _flag=flag.reshape(batch),
     )
 
 
