@@ -37,7 +37,7 @@ SHEET_I_P = [[42.955, -0.414, 2.205], [-0.414, 42.427, -1.849], [2.205, -1.849, 
 
 def test_builtin_list_starts_with_the_default():
     robots = builtin_robots()
-    assert list(robots) == ["cogiro", "fast"]
+    assert list(robots) == ["cogiro", "cogiro-pulleys", "fast"]
     assert all(path.is_file() for path in robots.values())
     assert load_robot() == load_robot("cogiro") == load_robot("CoGiRo")
 
@@ -96,7 +96,7 @@ def test_fast_geometry_and_a_feasible_hanging_pose():
     assert np.all((tau > robot.tension_min) & (tau < robot.tension_max))
 
 
-@pytest.mark.parametrize("name", ["cogiro", "fast"])
+@pytest.mark.parametrize("name", ["cogiro", "cogiro-pulleys", "fast"])
 def test_descriptions_state_their_sources(name):
     text = load_robot(name).description
     assert "CASPR" in text and ("sheet" in text or "assumption" in text)

@@ -34,7 +34,7 @@ def _set_in_cable(text: str, index: int, line: str) -> str:
     return "[[cables]]".join(parts)
 
 
-@pytest.mark.parametrize("name", ["cogiro", "fast"])
+@pytest.mark.parametrize("name", ["cogiro", "cogiro-pulleys", "fast"])
 def test_builtin_round_trip(tmp_path, name):
     robot = load_robot(name)
     again = load_robot(save_robot(robot, tmp_path / f"{name}.toml"))
@@ -184,7 +184,9 @@ def test_errors_name_the_path_given(tmp_path, cogiro_text):
 
 
 def test_unknown_name_and_wrong_suffix_are_refused(tmp_path):
-    with pytest.raises(ValueError, match=r"'cogirro' is neither a built-in robot \(cogiro, fast\)"):
+    with pytest.raises(
+        ValueError, match=r"'cogirro' is neither a built-in robot \(cogiro, cogiro-pulleys, fast\)"
+    ):
         load_robot("cogirro")
     path = _write(tmp_path, "name = 1", "robot.yaml")
     with pytest.raises(

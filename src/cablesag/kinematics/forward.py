@@ -536,6 +536,7 @@ def _batch_scalars(name: str, value: ArrayLike, batch: tuple[int, ...], unit: st
 
 
 def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
+    robot.require_point_model("forward_statics")
     arr = as_float_array("L0", L0, unit="m")
     m = int(np.asarray(robot.anchors).shape[0])
     if arr.ndim == 0 or arr.shape[-1] != m:

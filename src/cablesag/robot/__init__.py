@@ -14,13 +14,13 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
-from cablesag.robot.description import Robot, RobotFieldError
+from cablesag.robot.description import Pulleys, Robot, RobotFieldError
 from cablesag.robot.files import read_robot, save_robot
 
-__all__ = ["Robot", "RobotFieldError", "builtin_robots", "load_robot", "save_robot"]
+__all__ = ["Pulleys", "Robot", "RobotFieldError", "builtin_robots", "load_robot", "save_robot"]
 
 DEFAULT_ROBOT = "cogiro"
-_BUILTIN = ("cogiro", "fast")
+_BUILTIN = ("cogiro", "cogiro-pulleys", "fast")
 
 
 def builtin_robots() -> dict[str, Path]:
@@ -44,9 +44,9 @@ def load_robot(
     Parameters
     ----------
     name_or_path : str or Path
-        A built-in name (``"cogiro"``, the default, or ``"fast"``), the path of one of our
-        ``.toml`` files, or the path of a CASPR ``*_cables.xml`` file (its ``*_bodies.xml``
-        beside it).
+        A built-in name (``"cogiro"``, the default, ``"cogiro-pulleys"`` or ``"fast"``), the
+        path of one of our ``.toml`` files, or the path of a CASPR ``*_cables.xml`` file (its
+        ``*_bodies.xml`` beside it).
     EA : array_like, shape (m,) or scalar, optional
         Axial stiffness of the cables [N]; required for a CASPR model, whose cables are ideal;
         replaces the file's values otherwise.

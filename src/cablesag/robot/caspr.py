@@ -3,7 +3,9 @@
 CASPR (Cable-robot Analysis and Simulation Platform for Research, BSD-3-Clause) describes a
 robot by its rigid bodies and its cables. Only single-platform models are read: one
 ``link_rigid`` with a ``SPATIAL_EULER_XYZ`` joint, each cable running from the base (link 0) to
-the platform (link 1). CASPR's cables are ideal, so the user gives EA and w.
+the platform (link 1), or over a swivel pulley (``base_rotating_pulley``: its fixed entry point
+becomes the anchor, with its radius and entry vector) to the platform. CASPR's cables are ideal,
+so the user gives EA and w.
 """
 
 from __future__ import annotations
@@ -146,6 +148,22 @@ def _platform(bodies: Path) -> dict[str, Any]:
     }
 
 
+_PULLEY_TAGS = ("base_rotating_pulley",)
+
+
+def _pulley(source: str, pulley: ET.Element, where: str) -> tuple[np.ndarray, float, list[float]]:
+    """A ``base_rotating_pulley``: its fixed entry point [m], radius [m] and entry vector."""
+    values = [
+        _numbers(source, _text(source, pulley.find(tag), f"{where}.{tag}"), f"{where}.{tag}", n, u)
+        for tag, n, u in (
+            ("fixed_location", 3, "m"),
+            ("pulley_radius", 1, "m"),
+            ("cable_entry_vector", 3, "-"),
+        )
+    ]
+    return np.array(values[0]), values[1][0], values[2]
+
+
 def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, Any]:
     src = cables.name
     root = _parse(cables)
@@ -158,11 +176,28 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
             f"{src}: cable_set {wanted!r} not found; the file has {', '.join(map(repr, ids))}"
         )
     names, anchors, attachments, fmin, fmax = [], [], [], [], []
+    radii: list[float] = []
+    entries: list[list[float]] = []
     for i, cable in enumerate(c for c in chosen[0] if c.tag.startswith("cable_")):
         name = cable.get("name", f"cable {i + 1}")
         where = f"cable_set {wanted!r}, cable {i} ({name!r})"
         points = cable.findall("./attachments/attachment")
-        if len(points) != 2:
+        pulleys = cable.findall("./attachments/base_rotating_pulley")
+        unread = sorted(
+            {e.tag for e in cable.findall("./attachments/*")} - {"attachment", *_PULLEY_TAGS}
+        )
+        if unread:
+            raise ValueError(
+                f"{src}: {where}: attachments holds {unread[0]!r}, which cablesag does not read "
+                f"(it reads attachment and base_rotating_pulley)"
+            )
+        if pulleys and (len(pulleys) != 1 or len(points) != 1):
+            raise ValueError(
+                f"{src}: {where}: with a base_rotating_pulley, attachments must hold that pulley "
+                f"and 1 attachment point (platform), got {len(pulleys)} pulleys and "
+                f"{len(points)} attachment points"
+            )
+        if not pulleys and len(points) != 2:
             raise ValueError(
                 f"{src}: {where}: attachments must hold 2 attachment points (base and "
                 f"platform), got {len(points)}"
@@ -179,11 +214,21 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
             by_link[int(link_text)] = np.array(
                 _numbers(src, loc, f"{where}: attachment.location", 3, "m")
             )
+        radius, entry = 0.0, [0.0, 0.0, 1.0]  # no pulley (the entry is then not used)
+        if pulleys:
+            if 1 not in by_link:
+                raise ValueError(
+                    f"{src}: {where}: with a base_rotating_pulley, the attachment must be on "
+                    f"link 1 (platform), got link 0"
+                )
+            by_link[0], radius, entry = _pulley(src, pulleys[0], f"{where}: base_rotating_pulley")
         if set(by_link) != {0, 1}:
             raise ValueError(
                 f"{src}: {where}: needs one attachment on link 0 (base) and one on link 1 "
                 f"(platform), got links {sorted(by_link)}"
             )
+        radii.append(radius)
+        entries.append(entry)
         reference = cable.get("attachment_reference", "joint")
         b = by_link[1]
         if reference == "com":
@@ -219,6 +264,9 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
         "attachments": np.array(attachments),
         "tension_min": np.array(fmin),
         "tension_max": np.array(fmax),
+        "pulleys": (np.array(radii), np.array(entries))
+        if any(c.find("./attachments/base_rotating_pulley") is not None for c in chosen[0])
+        else None,
     }
 
 
@@ -275,7 +323,7 @@ def load_caspr(
         )
     stem = bodies.name[: -len("_bodies.xml")]
     try:
-        return Robot(
+        robot = Robot(
             name=name or stem.lower(),
             anchors=data["anchors"],
             attachments=data["attachments"],
@@ -299,8 +347,15 @@ def load_caspr(
                 f"Imported from the CASPR model {stem} ({bodies.name}, {cables.name}, link "
                 f"{platform['link_name']!r}, cable set {data['set']!r}); cable EA and w given "
                 f"by the user."
+                + (
+                    ""
+                    if data["pulleys"] is None
+                    else " Swivel pulleys (base_rotating_pulley): the anchors are their fixed "
+                    "entry points."
+                )
             ),
         )
+        return robot if data["pulleys"] is None else robot.with_pulleys(*data["pulleys"])
     except RobotFieldError as exc:
         raise ValueError(f"{cables.name} / {bodies.name}: {exc}") from exc
     except (TypeError, ValueError) as exc:

@@ -2,8 +2,9 @@
 
 A robot is data: per cable the exit point A_i (world frame) and the attachment point b_i
 (platform frame), the axial stiffness EA, the weight per unit length w and the tension limits;
-the platform's mass, centre of mass and inertia; gravity. Every array is stored as a read-only
-float64 copy and checked on construction, so a ``Robot`` that exists is a valid one.
+the platform's mass, centre of mass and inertia; gravity; optionally a swivel pulley per cable
+(`Pulleys`), A_i then being the fixed point where the cable enters it. Every array is stored as
+a read-only float64 copy and checked on construction, so a ``Robot`` that exists is a valid one.
 """
 
 from __future__ import annotations
@@ -13,11 +14,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from cablesag._validation import FloatArray
 
-__all__ = ["Robot", "RobotFieldError"]
+__all__ = ["Pulleys", "Robot", "RobotFieldError"]
 
 _AXES = "xyz"
 
@@ -102,7 +103,8 @@ class Robot:
     name : str
         Short name, e.g. ``"cogiro"``.
     anchors : array_like, shape (m, 3)
-        Cable exit points A_i in the world frame [m].
+        Cable exit points A_i in the world frame [m]; with ``pulleys``, the fixed points where
+        the cables enter their pulleys.
     attachments : array_like, shape (m, 3)
         Cable attachment points b_i in the platform frame [m]. Shared points are allowed.
     EA : array_like, shape (m,) or scalar
@@ -129,6 +131,9 @@ class Robot:
         the box of the exit points.
     description : str
         Free text: where the data come from.
+    pulleys : Pulleys, optional
+        A swivel pulley per cable (radius 0 for a cable without one); None, the default, is
+        the point model: every cable leaves from its anchor.
     """
 
     name: str
@@ -146,6 +151,7 @@ class Robot:
     cable_names: tuple[str, ...] = ()
     bounds: FloatArray = None  # type: ignore[assignment]
     description: str = ""
+    pulleys: Pulleys | None = None
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -270,6 +276,16 @@ class Robot:
             )
         put(self, "bounds", _readonly(bounds))
 
+        if self.pulleys is not None:
+            if not isinstance(self.pulleys, Pulleys):
+                raise RobotFieldError(
+                    "pulleys", "must be None or a Pulleys value", type(self.pulleys).__name__
+                )
+            if self.pulleys.m != m:
+                raise RobotFieldError(
+                    "pulleys.radius", f"must hold {m} values, one per cable", self.pulleys.m
+                )
+
     def _check_names(self, m: int) -> tuple[str, ...]:
         names = self.cable_names
         if names is None or len(names) == 0:
@@ -324,6 +340,81 @@ class Robot:
             changes["cable_names"] = ()  # numbered names follow a new number of cables
         return dataclasses.replace(self, **changes)
 
+    def with_pulleys(self, radius: ArrayLike, entry: ArrayLike) -> Robot:
+        """Return a copy whose cables run over swivel pulleys (the anchors stay the entry points).
+
+        Parameters
+        ----------
+        radius : array_like, shape (m,) or scalar
+            Pulley radius of each cable [m], >= 0; 0 for a cable without a pulley.
+        entry : array_like, shape (m, 3) or (3,)
+            Direction in which each cable travels as it enters its pulley at its anchor, world
+            frame (the swivel axis); nonzero, stored as unit vectors.
+
+        Examples
+        --------
+        >>> from cablesag import load_robot
+        >>> robot = load_robot("cogiro").with_pulleys(0.05, (0.0, 0.0, 2.0))
+        >>> robot.pulleys.radius.tolist()[:2], robot.pulleys.entry[0].tolist()
+        ([0.05, 0.05], [0.0, 0.0, 1.0])
+        """
+        r = _float_array("pulleys.radius", radius, "m")
+        e = _float_array("pulleys.entry", entry, "-")
+        m = self.m
+        if r.ndim == 0:
+            r = np.full(m, float(r))
+        if e.shape == (3,):
+            e = np.tile(e, (m, 1))
+        if r.shape != (m,):
+            raise RobotFieldError(
+                "pulleys.radius", f"must be a number or have shape ({m},), one per cable", r.shape
+            )
+        if e.shape != (m, 3):
+            raise RobotFieldError(
+                "pulleys.entry", f"must have shape (3,) or ({m}, 3), one per cable", e.shape
+            )
+        try:
+            pulleys = Pulleys(radius=r, entry=e)
+        except RobotFieldError as exc:
+            if exc.cable is None:
+                raise
+            raise RobotFieldError(
+                exc.field,
+                exc.requirement,
+                exc.value,
+                cable=exc.cable,
+                component=exc.component,
+                cable_name=self.cable_names[exc.cable],
+            ) from None
+        return self.replace(pulleys=pulleys)
+
+    def without_pulleys(self) -> Robot:
+        """Return a copy without pulleys: the point model, every cable leaving from its anchor."""
+        return self.replace(pulleys=None)
+
+    def require_point_model(self, what: str) -> None:
+        """Refuse a robot with pulleys in a computation that models cables from their anchors.
+
+        Parameters
+        ----------
+        what : str
+            The computation, named in the error, e.g. ``"inverse_kinematics"``.
+
+        Raises
+        ------
+        ValueError
+            When some cable has a pulley of radius > 0.
+        """
+        if self.pulleys is None or not np.any(self.pulleys.radius > 0):
+            return
+        cables = np.flatnonzero(self.pulleys.radius > 0)
+        raise ValueError(
+            f"{what} cannot use swivel pulleys yet: robot {self.name!r} has pulleys on "
+            f"cables {', '.join(str(int(i)) for i in cables)} (radius up to "
+            f"{float(self.pulleys.radius.max())!r} m); pass robot.without_pulleys() to analyse "
+            f"it with point exit points at its anchors"
+        )
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Robot):
             return NotImplemented
@@ -352,8 +443,97 @@ class Robot:
         return (
             f"Robot(name={self.name!r}, m={self.m}, dof={self.dof}, mass={self.mass!r} kg, "
             f"EA={_compact(self.EA)} N, w={_compact(self.w)} N/m, "
-            f"tensions={_compact(self.tension_min)}..{_compact(self.tension_max)} N)"
+            f"tensions={_compact(self.tension_min)}..{_compact(self.tension_max)} N"
+            + ("" if self.pulleys is None else f", pulleys r={_compact(self.pulleys.radius)} m")
+            + ")"
         )
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Pulleys:
+    """The swivel pulleys of a robot's cables, one per cable (CASPR's ``base_rotating_pulley``).
+
+    Cable i enters its pulley at its anchor A_i (fixed in the world), travelling along
+    ``entry[i]``; the pulley swivels about the line through A_i along ``entry[i]``, so that it
+    lies in the plane of that line and the attachment point B_i; the cable wraps around it and
+    leaves it tangentially towards B_i. A radius of 0 means no pulley: the cable leaves from
+    A_i (the point model), and its ``entry`` is not used.
+
+    Parameters
+    ----------
+    radius : array_like, shape (m,)
+        Pulley radius of each cable [m], finite, >= 0.
+    entry : array_like, shape (m, 3)
+        Direction in which each cable travels as it enters its pulley at its anchor, world
+        frame [-]; finite and nonzero, stored as unit vectors.
+    """
+
+    radius: FloatArray
+    entry: FloatArray
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        radius = _float_array("pulleys.radius", self.radius, "m")
+        if radius.ndim != 1 or radius.shape[0] == 0:
+            raise RobotFieldError(
+                "pulleys.radius", "must have shape (m,) with m >= 1", radius.shape
+            )
+        m = radius.shape[0]
+        entry = _float_array("pulleys.entry", self.entry, "-")
+        if entry.shape != (m, 3):
+            raise RobotFieldError(
+                "pulleys.entry", f"must have shape ({m}, 3), one direction per cable", entry.shape
+            )
+        for fname, arr, unit in (("pulleys.radius", radius, "m"), ("pulleys.entry", entry, "-")):
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                index = _first(bad)
+                raise RobotFieldError(
+                    fname,
+                    f"must be finite [{unit}]",
+                    arr[index].item(),
+                    cable=index[0],
+                    component=index[1] if len(index) > 1 else None,
+                )
+        bad = ~(radius >= 0)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise RobotFieldError(
+                "pulleys.radius", "must be >= 0 [m] (0: no pulley)", radius[i].item(), cable=i
+            )
+        norm = np.sqrt(np.sum(entry * entry, axis=1))
+        bad = ~(norm > 0)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise RobotFieldError(
+                "pulleys.entry",
+                "must be a nonzero vector (the direction in which the cable enters its pulley)",
+                entry[i].tolist(),
+                cable=i,
+            )
+        # Unit vectors; one already unit to rounding is kept as given, so that a file written
+        # from these values reads back to the same bits.
+        scale = np.where(np.abs(norm - 1.0) <= 4e-16, 1.0, norm)
+        put(self, "radius", _readonly(radius))
+        put(self, "entry", _readonly(entry / scale[:, None]))
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return int(self.radius.shape[0])
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Pulleys):
+            return NotImplemented
+        return bool(
+            np.array_equal(self.radius, other.radius) and np.array_equal(self.entry, other.entry)
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.radius.tobytes(), self.entry.tobytes()))
+
+    def __repr__(self) -> str:
+        return f"Pulleys(m={self.m}, radius={_compact(self.radius)} m)"
 
 
 def _compact(arr: FloatArray) -> str:

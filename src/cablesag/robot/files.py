@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from cablesag.robot.description import Robot, RobotFieldError
+from cablesag.robot.description import Pulleys, Robot, RobotFieldError
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "read_robot", "robot_from_toml", "save_robot"]
 
@@ -40,7 +40,10 @@ _TOP_KEYS = {
 }
 _PLATFORM_KEYS = {"mass", "com", "inertia"}
 _WORKSPACE_KEYS = {"lower", "upper"}
-_CABLE_KEYS = {"name", "anchor", "attachment", *_PER_CABLE}
+_CABLE_KEYS = {"name", "anchor", "attachment", "pulley", *_PER_CABLE}
+_PULLEY_KEYS = {"radius", "entry"}
+# The entry of a cable without a pulley (radius 0) in a robot with pulleys: not used.
+_NO_PULLEY = (0.0, [0.0, 0.0, 1.0])
 
 
 class _FileError(ValueError):
@@ -83,6 +86,31 @@ def _require(source: str, table: Mapping[str, Any], key: str, path: str, what: s
     if key not in table:
         raise _fail(source, f"{path} is missing: {what}")
     return table[key]
+
+
+def _pulley(source: str, path: str, value: Any) -> tuple[float, list[float]]:
+    """A pulley table: (radius [m], entry direction)."""
+    table = _table(source, path, value)
+    _check_keys(source, table, _PULLEY_KEYS, path)
+    radius = _number(
+        source,
+        f"{path}.radius",
+        _require(source, table, "radius", f"{path}.radius", "the pulley radius [m], >= 0"),
+        "m",
+    )
+    entry = _vector(
+        source,
+        f"{path}.entry",
+        _require(
+            source,
+            table,
+            "entry",
+            f"{path}.entry",
+            "the direction [x, y, z] in which the cable enters the pulley at its anchor",
+        ),
+        "-",
+    )
+    return radius, entry
 
 
 def robot_from_toml(data: Mapping[str, Any], *, source: str = "<robot>") -> Robot:
@@ -170,17 +198,25 @@ def robot_from_toml(data: Mapping[str, Any], *, source: str = "<robot>") -> Robo
         ]
 
     defaults = _table(source, "cable_defaults", data.get("cable_defaults", {}))
-    _check_keys(source, defaults, set(_PER_CABLE), "cable_defaults")
+    _check_keys(source, defaults, {*_PER_CABLE, "pulley"}, "cable_defaults")
     default_values = {
-        k: _number(source, f"cable_defaults.{k}", v, _PER_CABLE[k]) for k, v in defaults.items()
+        k: _number(source, f"cable_defaults.{k}", v, _PER_CABLE[k])
+        for k, v in defaults.items()
+        if k != "pulley"
     }
+    default_pulley = (
+        _pulley(source, "cable_defaults.pulley", defaults["pulley"])
+        if "pulley" in defaults
+        else None
+    )
 
     cables = _require(source, data, "cables", "[[cables]]", "one [[cables]] table per cable")
     if not isinstance(cables, list) or not all(isinstance(c, Mapping) for c in cables):
         raise _fail(source, "cables must be an array of tables, one [[cables]] per cable")
     anchors, attachments, names = [], [], []
     per_cable: dict[str, list[float]] = {k: [] for k in _PER_CABLE}
-    origin: dict[str, list[str]] = {k: [] for k in _PER_CABLE}
+    origin: dict[str, list[str]] = {k: [] for k in (*_PER_CABLE, "pulleys.radius", "pulleys.entry")}
+    pulleys: list[tuple[float, list[float]]] = []
     for i, cable in enumerate(cables):
         where = f"cables[{i}]"
         _check_keys(source, cable, _CABLE_KEYS, where)
@@ -229,8 +265,20 @@ def robot_from_toml(data: Mapping[str, Any], *, source: str = "<robot>") -> Robo
                     f"{where}.{key} is missing [{unit}]: give it in this cable's table or once "
                     f"for all cables in [cable_defaults]",
                 )
+        if "pulley" in cable:
+            pulleys.append(_pulley(source, f"{where}.pulley", cable["pulley"]))
+            place = f"{where}.pulley"
+        elif default_pulley is not None:
+            pulleys.append(default_pulley)
+            place = "cable_defaults.pulley"
+        else:
+            pulleys.append(_NO_PULLEY)
+            place = f"{where} (no pulley)"
+        origin["pulleys.radius"].append(f"{place}.radius")
+        origin["pulleys.entry"].append(f"{place}.entry")
     if not cables:
         raise _fail(source, "cables is empty: give one [[cables]] table per cable")
+    with_pulleys = default_pulley is not None or any("pulley" in c for c in cables)
 
     try:
         return Robot(
@@ -249,6 +297,11 @@ def robot_from_toml(data: Mapping[str, Any], *, source: str = "<robot>") -> Robo
             cable_names=tuple(names),
             **({} if bounds is None else {"bounds": np.array(bounds)}),
             description=description,
+            pulleys=Pulleys(
+                radius=np.array([p[0] for p in pulleys]), entry=np.array([p[1] for p in pulleys])
+            )
+            if with_pulleys
+            else None,
         )
     except RobotFieldError as exc:
         raise _fail(source, _restate(exc, origin, len(cables))) from exc
@@ -342,11 +395,20 @@ def robot_to_toml(robot: Robot) -> dict[str, Any]:
         },
         "workspace": {"lower": robot.bounds[0].tolist(), "upper": robot.bounds[1].tolist()},
     }
-    shared = {
+    shared: dict[str, Any] = {
         k: float(getattr(robot, k)[0])
         for k in _PER_CABLE
         if np.all(getattr(robot, k) == getattr(robot, k)[0])
     }
+    pulleys = robot.pulleys
+    own_pulleys = pulleys is not None and not (
+        np.all(pulleys.radius == pulleys.radius[0]) and np.all(pulleys.entry == pulleys.entry[0])
+    )
+    if pulleys is not None and not own_pulleys:
+        shared["pulley"] = {
+            "radius": float(pulleys.radius[0]),
+            "entry": pulleys.entry[0].tolist(),
+        }
     if shared:
         doc["cable_defaults"] = shared
     cables = []
@@ -359,6 +421,12 @@ def robot_to_toml(robot: Robot) -> dict[str, Any]:
         for key in _PER_CABLE:
             if key not in shared:
                 cable[key] = float(getattr(robot, key)[i])
+        if own_pulleys:
+            assert pulleys is not None
+            cable["pulley"] = {
+                "radius": float(pulleys.radius[i]),
+                "entry": pulleys.entry[i].tolist(),
+            }
         cables.append(cable)
     doc["cables"] = cables
     return doc

@@ -194,6 +194,7 @@ def _prepare(
     applied: ArrayLike | None,
 ) -> _Poses:
     """Validate a batch of poses, flatten it to (N, ...) and compute its geometry."""
+    robot.require_point_model("tension_distribution and inverse_kinematics")
     if (com is None) == (position is None):
         raise ValueError(
             "give exactly one of com (centre of mass [m]) or position (platform origin [m]), "

@@ -335,6 +335,7 @@ def _requirements(
     margins: bool,
     nu_min_sweep: tuple[float, ...] = (),
 ) -> Requirements:
+    robot.require_point_model("the workspace sweeps")
     if getattr(robot, "dof", 6) != 6:
         raise ValueError(f"the workspace sweeps need a 6-DOF robot, got dof={robot.dof}")
     m = robot.anchors.shape[0]
