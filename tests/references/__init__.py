@@ -6,6 +6,8 @@
   40 significant digits (forward and inverse).
 - :mod:`references.lumped_chain`: a chain of N elastic segments with nodal weights, whose end
   forces converge to the elastic catenary as O(1/N^2).
+- :mod:`references.pulley_ref`: a straight cable leaving a swivel pulley, by CASPR's steps in
+  numpy and by the tangency condition solved with a generic root finder.
 
 None of them imports :mod:`cablesag`.
 """
