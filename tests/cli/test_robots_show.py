@@ -6,6 +6,7 @@ import numpy as np
 
 from cablesag import geometry
 from cablesag.cli.main import main
+from cablesag.pulleys import straight_exits
 from cablesag.robot import load_robot
 
 
@@ -57,3 +58,30 @@ def test_show_plot_writes_a_png(tmp_path, capsys):
     assert path.stat().st_size > 20_000
     assert main(["show", "cogiro", "--plot", str(tmp_path / "x.jpg")]) == 2
     assert "must end in .png" in capsys.readouterr().err
+
+
+def test_robots_lists_cogiro_with_its_pulleys(capsys):
+    assert main(["robots"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if "cogiro" in line]
+    assert any("cogiro-pulleys" in row and "0.05" in row for row in rows)
+    assert any("cogiro " in row and " - " in row for row in rows)
+
+
+def test_show_lists_the_pulleys_and_where_the_cables_leave_them(capsys, caspr_models):
+    assert main(["show", "cogiro-pulleys"]) == 0
+    out = capsys.readouterr().out
+    assert "pulleys (every cable)" in out and "radius 0.05 m" in out
+    assert "(0.000 0.000 1.000)" in out
+    robot = load_robot("cogiro-pulleys")
+    assert main(["show", "cogiro-pulleys", "--com", "2", "1", "1"]) == 0
+    out = capsys.readouterr().out
+    g = geometry.cable_geometry(robot, geometry.position_from_com(robot, [2, 1, 1], np.zeros(3)))
+    exits = straight_exits(robot, g.B)
+    for i in range(robot.m):
+        assert " ".join(f"{v:.4f}" for v in exits.exit_points[i]) in out
+        assert f"{np.rad2deg(exits.wrap[i]):.2f}" in out and f"{exits.chord[i]:.4f}" in out
+    # Pulleys that differ per cable get their own columns.
+    path = str(caspr_models / "CUCableRobot" / "CUHK_CUCableRobot_cables.xml")
+    assert main(["show", path, "--EA", "1e5", "--w", "0.1"]) == 0
+    out = capsys.readouterr().out
+    assert "pulley r [m]" in out and "0.000 0.000 -1.000" in out

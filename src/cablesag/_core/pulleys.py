@@ -67,7 +67,7 @@ _TWO_PI = 2.0 * math.pi
 
 
 @jit
-def pulley_plane(a, e, r, b):  # type: ignore[no-untyped-def]
+def pulley_plane(a, e, r, b):
     """The plane and circle of a pulley for the attachment point B.
 
     Parameters
@@ -107,7 +107,7 @@ def pulley_plane(a, e, r, b):  # type: ignore[no-untyped-def]
 
 
 @jit
-def straight_exit_derivatives(a, e, r, b):  # type: ignore[no-untyped-def]
+def straight_exit_derivatives(a, e, r, b):
     """Exit point, wrap angle and free chord of a straight cable, and their derivatives.
 
     Parameters
@@ -196,7 +196,7 @@ def straight_exit_derivatives(a, e, r, b):  # type: ignore[no-untyped-def]
 
 
 @jit
-def straight_exit(a, e, r, b):  # type: ignore[no-untyped-def]
+def straight_exit(a, e, r, b):
     """Exit point, wrap angle and free chord of a straight cable (CASPR's construction).
 
     Parameters
@@ -214,9 +214,7 @@ def straight_exit(a, e, r, b):  # type: ignore[no-untyped-def]
 
 
 @jit
-def _store(  # type: ignore[no-untyped-def]
-    A, E, r, B, k, m, status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db
-):
+def _store(A, E, r, B, k, m, status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db):
     """Solve cable (k // m, k % m) of a batch and write its results (derivatives if given)."""
     i, j = k // m, k % m
     st, c, x, th, ar, ch, dx, dw = straight_exit_derivatives(A[j], E[j], r[j], B[i, j])
@@ -234,7 +232,7 @@ def _store(  # type: ignore[no-untyped-def]
                 dx_db[i, j, u, v] = dx[u][v]
 
 
-def _allocate(n, m, derivatives):  # type: ignore[no-untyped-def]
+def _allocate(n, m, derivatives):
     """The result arrays of a batch of n poses of m cables."""
     nd = n if derivatives else 0
     return (
@@ -253,7 +251,7 @@ _allocate_jit = jit(_allocate)
 
 
 @jit(parallel=True)
-def straight_exits(A, E, r, B, derivatives):  # type: ignore[no-untyped-def]
+def straight_exits(A, E, r, B, derivatives):
     """`straight_exit_derivatives` over a batch of poses, shared between the cores.
 
     Parameters
@@ -286,7 +284,7 @@ def straight_exits(A, E, r, B, derivatives):  # type: ignore[no-untyped-def]
 
 
 @jit
-def straight_exits_serial(A, E, r, B, derivatives):  # type: ignore[no-untyped-def]
+def straight_exits_serial(A, E, r, B, derivatives):
     """`straight_exits` on one core (small batches, where starting threads costs more)."""
     n, m = B.shape[0], B.shape[1]
     out = _allocate_jit(n, m, derivatives)

@@ -46,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
         "EA [N]",
         "w [N/m]",
         "tensions [N]",
+        "pulleys r [m]",
         "description",
     )
     for column in columns:
@@ -66,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
             _span(robot.EA),
             _span(robot.w),
             f"{_span(robot.tension_min)}..{_span(robot.tension_max)}",
+            "-" if robot.pulleys is None else _span(robot.pulleys.radius),
             escape(robot.description.strip().splitlines()[0].split(" (")[0]),
         )
     console().print(listing)

@@ -27,15 +27,17 @@ def register(subparsers: Any) -> None:
         help="summary of a robot, optionally drawn in 3D at a pose",
         formatter_class=HelpFormatter,
         description=(
-            "Print a robot's cables (exit and attachment points, EA, w, tension limits) and "
-            "platform (mass, centre of mass, inertia, workspace box). With a pose, also each "
-            "cable's chord and span; with --plot, draw the robot at that pose (straight "
-            "cables)."
+            "Print a robot's cables (exit and attachment points, EA, w, tension limits, "
+            "pulleys) and platform (mass, centre of mass, inertia, workspace box). With a pose, "
+            "also each cable's chord and span (over a pulley: where a straight cable leaves "
+            "it, its wrap angle and its free chord); with --plot, draw the robot at that pose "
+            "(straight cables)."
         ),
         epilog=epilog(
             "Exit status: 0 on success, 2 on bad input.",
             examples=(
                 "cablesag show fast",
+                "cablesag show cogiro-pulleys --com 2 1 1",
                 "cablesag show cogiro --com 0.5 0 2 --euler 0 0 10 --degrees --plot cogiro.png",
                 "cablesag show CoGiRo_cables.xml --EA 287178.5 --w 0.62784",
             ),
@@ -98,12 +100,31 @@ def run(args: argparse.Namespace) -> int:
         if key not in varying:
             label, unit = key.rsplit(" ", 1)
             summary.add_row(f"{label} (every cable)", f"{values[0]:.8g} {unit.strip('[]')}")
+    pulleys = robot.pulleys
+    shared_pulley = pulleys is not None and bool(
+        np.all(pulleys.radius == pulleys.radius[0]) and np.all(pulleys.entry == pulleys.entry[0])
+    )
+    if pulleys is not None and shared_pulley:
+        summary.add_row(
+            "pulleys (every cable)",
+            f"radius {pulleys.radius[0]:g} m, entry direction ({_vec(pulleys.entry[0], 3)}); "
+            "anchors A are where the cables enter them",
+        )
     g = None
+    exits = None
     if position is not None:
         g = geometry.cable_geometry(robot, position, euler)
+        if pulleys is not None:
+            from cablesag.pulleys import straight_exits
+
+            exits = straight_exits(robot, g.B)
     cables = table("cables" + ("" if g is None else " at the pose"))
     columns = ["#", "name", "A x, y, z (world) [m]", "b x, y, z (platform) [m]", *varying]
-    if g is not None:
+    if pulleys is not None and not shared_pulley:
+        columns += ["pulley r [m]", "entry"]
+    if exits is not None:
+        columns += ["exit x, y, z [m]", "wrap [deg]", "arc [m]", "free chord [m]"]
+    elif g is not None:
         columns += ["L [m]", "x_b [m]", "z_b [m]"]
     for c in columns:
         cables.add_column(escape(c), justify="left" if c == "name" else "right", no_wrap=True)
@@ -115,7 +136,16 @@ def run(args: argparse.Namespace) -> int:
             _vec(robot.attachments[i]),
             *(f"{v[i]:.8g}" for v in varying.values()),
         ]
-        if g is not None:
+        if pulleys is not None and not shared_pulley:
+            row += [f"{pulleys.radius[i]:g}", _vec(pulleys.entry[i], 3)]
+        if exits is not None:
+            row += [
+                _vec(exits.exit_points[i]),
+                f"{np.rad2deg(exits.wrap[i]):.2f}",
+                f"{exits.arc[i]:.4f}",
+                f"{exits.chord[i]:.4f}",
+            ]
+        elif g is not None:
             row += [f"{g.L[i]:.4f}", f"{g.x_b[i]:.4f}", f"{g.z_b[i]:.4f}"]
         cables.add_row(*row)
     out.print(summary)

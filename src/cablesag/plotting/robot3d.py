@@ -1,7 +1,9 @@
-"""3D drawing of a robot at one pose: frame, exit points, platform and cables.
+"""3D drawing of a robot at one pose: frame, exit points, pulleys, platform and cables.
 
-Cables are straight chords by default; pass per-cable profile points (world frame) to draw
-sagging cables, e.g. the elastic-catenary profiles of a later analysis.
+Cables are straight chords by default (over a robot's pulleys, CASPR's straight construction:
+each cable wraps its pulley from the anchor to where the line to B is tangent); pass per-cable
+profile points (world frame) to draw sagging cables, e.g. the elastic-catenary profiles of a
+later analysis.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull, QhullError
 
-from cablesag import geometry
+from cablesag import geometry, pulleys
 from cablesag._validation import as_float_array, require_shape
 from cablesag.plotting import style
 
@@ -50,6 +52,23 @@ def _platform_faces(points: np.ndarray) -> list[np.ndarray]:
     return [unique[np.argsort(angle)]]
 
 
+def _on_pulley(
+    anchor: np.ndarray, centre: np.ndarray, entry: np.ndarray, end: np.ndarray | None
+) -> np.ndarray:
+    """Points of a pulley's circle from the anchor, along the cable's travel, to the angle of
+    ``end`` (the first point of the free span), or all round for None; shape (k, 3)."""
+    e1 = anchor - centre
+    radius = float(np.linalg.norm(e1))
+    e1 = e1 / radius
+    if end is None:
+        stop = 2.0 * np.pi
+    else:
+        rel = end - centre
+        stop = float(np.arctan2(rel @ entry, rel @ e1)) % (2.0 * np.pi)
+    t = np.linspace(0.0, stop, int(16 * stop) + 2)[:, None]
+    return centre + radius * (np.cos(t) * e1 + np.sin(t) * entry)
+
+
 def draw_robot(
     ax: Axes3D,
     robot: Robot,
@@ -74,6 +93,8 @@ def draw_robot(
         Orientation, intrinsic X-Y-Z Euler angles [rad].
     profiles : array_like, shape (m, n, 3) or sequence of (n_i, 3), optional
         Points along each cable from A_i to B_i, world frame [m]; default straight chords.
+        For a cable over a pulley, the free span from where it leaves the pulley to B_i: the
+        drawing adds the cable on the pulley, from A_i to the free span's first point.
     label_cables : bool
         Write the cable numbers (1-based) beside the exit points.
     show_workspace : bool
@@ -87,8 +108,11 @@ def draw_robot(
         raise ValueError(f"position must be one pose of shape (3,), got shape {p.shape}")
     g = geometry.cable_geometry(robot, p, euler)
     A, B = robot.anchors, g.B
+    wheels = [] if robot.pulleys is None else np.flatnonzero(robot.pulleys.radius > 0).tolist()
+    exits = pulleys.straight_exits(robot, B) if wheels else None
     if profiles is None:
-        curves = [np.stack([A[i], B[i]]) for i in range(robot.m)]
+        start = A if exits is None else exits.exit_points
+        curves = [np.stack([start[i], B[i]]) for i in range(robot.m)]
     else:
         curves = [
             as_float_array(f"profiles[{i}]", c, unit="m")
@@ -109,7 +133,12 @@ def draw_robot(
             [a[0], a[0]], [a[1], a[1]], [floor, a[2]], color=style.FRAME_COLOR, lw=0.8, alpha=0.5
         )
     ax.scatter(
-        *A.T, marker="v", s=30, color=style.FRAME_COLOR, depthshade=False, label="exit points $A_i$"
+        *A.T,
+        marker="v",
+        s=30,
+        color=style.FRAME_COLOR,
+        depthshade=False,
+        label="exit points $A_i$" if exits is None else "anchors $A_i$ (pulley entry points)",
     )
     if show_workspace:
         lo, hi = robot.bounds
@@ -128,16 +157,25 @@ def draw_robot(
                     )
         ax.plot([], [], color=style.FRAME_COLOR, lw=0.6, ls="--", label="workspace box")
 
+    if exits is not None:
+        assert robot.pulleys is not None
+        for i in wheels:
+            # The circle, thin; the cable on it is drawn with the rest of the cable.
+            wheel = (A[i], exits.centres[i], robot.pulleys.entry[i])
+            ax.plot(*_on_pulley(*wheel, None).T, color=style.FRAME_COLOR, lw=0.7)
+            curves[i] = np.vstack([_on_pulley(*wheel, curves[i][0]), curves[i]])
+        ax.plot([], [], color=style.FRAME_COLOR, lw=0.7, label="pulleys")
     for i, c in enumerate(curves):
         ax.plot(*c.T, color=style.cable_color(i), lw=1.3)
         if label_cables:
             ax.text(*A[i], f" {i + 1}", color=style.cable_color(i), fontsize=8)
+    straight = "straight chords" if exits is None else "straight, over the pulleys"
     ax.plot(
         [],
         [],
         color=style.cable_color(0),
         lw=1.3,
-        label="cables (straight chords)" if profiles is None else "cables",
+        label=f"cables ({straight})" if profiles is None else "cables",
     )
 
     faces = _platform_faces(B)
