@@ -107,8 +107,39 @@ def pulley_plane(a, e, r, b):
 
 
 @jit
-def straight_exit_derivatives(a, e, r, b):
-    """Exit point, wrap angle and free chord of a straight cable, and their derivatives.
+def _tangent(a, e, r, b):
+    """The plane and the tangent point of a straight cable, r > 0: (status, c, e1, b1, b2,
+    p, s, D2, cos_t, sin_t, theta), the values NaN where the status is not ``OK``."""
+    status, c, e1, b1, b2, p = pulley_plane(a, e, r, b)
+    nan = math.nan
+    if status != OK:
+        return status, c, e1, b1, b2, p, nan, nan, nan, nan, nan
+    s2 = b2 * b2 + p * (p - 2.0 * r)  # D^2 - r^2 without cancellation near the circle
+    if not s2 > 0.0:
+        return INSIDE, c, e1, b1, b2, p, nan, nan, nan, nan, nan
+    s = math.sqrt(s2)
+    D2 = b1 * b1 + b2 * b2
+    cos_t = (r * b1 + s * b2) / D2
+    sin_t = (r * b2 - s * b1) / D2
+    theta = math.atan2(r * b2 - s * b1, r * b1 + s * b2)
+    if theta < 0.0:
+        theta += _TWO_PI
+    return OK, c, e1, b1, b2, p, s, D2, cos_t, sin_t, theta
+
+
+@jit
+def _on_circle(c, e1, e, r, cos_t, sin_t):
+    """The point C + r (cos t e1 + sin t e) of the circle [m]."""
+    return (
+        c[0] + r * (cos_t * e1[0] + sin_t * e[0]),
+        c[1] + r * (cos_t * e1[1] + sin_t * e[1]),
+        c[2] + r * (cos_t * e1[2] + sin_t * e[2]),
+    )
+
+
+@jit
+def straight_exit(a, e, r, b):
+    """Exit point, wrap angle and free chord of a straight cable (CASPR's construction).
 
     Parameters
     ----------
@@ -129,37 +160,46 @@ def straight_exit_derivatives(a, e, r, b):
         Length of cable on the pulley, r theta [m].
     chord : float
         Free chord |B - X| [m].
-    dx_db : 3-tuple of 3-tuples of float
-        d X / d B, rows the components of X [-].
-    dwrap_db : 3-tuple of float
-        d theta / d B [rad/m].
     """
-    zero3 = (0.0, 0.0, 0.0)
     if r == 0.0:
         d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
         x = (a[0], a[1], a[2])
-        chord = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        return OK, x, x, 0.0, 0.0, chord, (zero3, zero3, zero3), zero3
-    status, c, e1, b1, b2, p = pulley_plane(a, e, r, b)
-    nan = math.nan
-    nan3 = (nan, nan, nan)
+        return OK, x, x, 0.0, 0.0, math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    status, c, e1, _, _, _, s, _, cos_t, sin_t, theta = _tangent(a, e, r, b)
     if status != OK:
-        return status, nan3, nan3, nan, nan, nan, (nan3, nan3, nan3), nan3
-    s2 = b2 * b2 + p * (p - 2.0 * r)  # D^2 - r^2 without cancellation near the circle
-    if not s2 > 0.0:
-        return INSIDE, c, nan3, nan, nan, nan, (nan3, nan3, nan3), nan3
-    s = math.sqrt(s2)
-    D2 = b1 * b1 + b2 * b2
-    cos_t = (r * b1 + s * b2) / D2
-    sin_t = (r * b2 - s * b1) / D2
-    theta = math.atan2(r * b2 - s * b1, r * b1 + s * b2)
-    if theta < 0.0:
-        theta += _TWO_PI
-    x = (
-        c[0] + r * (cos_t * e1[0] + sin_t * e[0]),
-        c[1] + r * (cos_t * e1[1] + sin_t * e[1]),
-        c[2] + r * (cos_t * e1[2] + sin_t * e[2]),
-    )
+        nan = math.nan
+        return status, c, (nan, nan, nan), nan, nan, nan
+    return OK, c, _on_circle(c, e1, e, r, cos_t, sin_t), theta, r * theta, s
+
+
+@jit
+def straight_exit_derivatives(a, e, r, b):
+    """`straight_exit` and the derivatives of its exit point and wrap angle with respect to B.
+
+    Parameters
+    ----------
+    a, e, r, b
+        As in `pulley_plane`; ``r >= 0`` (0: no pulley).
+
+    Returns
+    -------
+    status, c, x, wrap, arc, chord
+        As in `straight_exit`.
+    dx_db : 3-tuple of 3-tuples of float
+        d X / d B, rows the components of X [-] (zero when r = 0).
+    dwrap_db : 3-tuple of float
+        d theta / d B [rad/m].
+    """
+    if r == 0.0:
+        zero3 = (0.0, 0.0, 0.0)
+        status, c, x, theta, arc, chord = straight_exit(a, e, r, b)
+        return status, c, x, theta, arc, chord, (zero3, zero3, zero3), zero3
+    status, c, e1, b1, b2, p, s, D2, cos_t, sin_t, theta = _tangent(a, e, r, b)
+    if status != OK:
+        nan = math.nan
+        nan3 = (nan, nan, nan)
+        return status, c, nan3, nan, nan, nan, (nan3, nan3, nan3), nan3
+    x = _on_circle(c, e1, e, r, cos_t, sin_t)
     # t: unit tangent from X towards B; e3 = e1 x e, the plane's normal.
     t = (
         -sin_t * e1[0] + cos_t * e[0],
@@ -196,42 +236,34 @@ def straight_exit_derivatives(a, e, r, b):
 
 
 @jit
-def straight_exit(a, e, r, b):
-    """Exit point, wrap angle and free chord of a straight cable (CASPR's construction).
-
-    Parameters
-    ----------
-    a, e, r, b
-        As in `pulley_plane`; ``r >= 0`` (0: no pulley).
-
-    Returns
-    -------
-    status, c, x, wrap, arc, chord
-        As in `straight_exit_derivatives`.
-    """
-    status, c, x, wrap, arc, chord, _, _ = straight_exit_derivatives(a, e, r, b)
-    return status, c, x, wrap, arc, chord
+def _pose(
+    A, E, r, B, i, derivatives, status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db
+):
+    """Every cable of pose i of a batch, written into the result arrays (one call per pose:
+    the arrays are passed once for its m cables)."""
+    for j in range(B.shape[1]):
+        # Tuples, not rows: a row of an array is a new array object in every call.
+        a = (A[j, 0], A[j, 1], A[j, 2])
+        e = (E[j, 0], E[j, 1], E[j, 2])
+        b = (B[i, j, 0], B[i, j, 1], B[i, j, 2])
+        if derivatives:
+            st, c, x, th, ar, ch, dx, dw = straight_exit_derivatives(a, e, r[j], b)
+            for u in range(3):
+                dwrap_db[i, j, u] = dw[u]
+                for v in range(3):
+                    dx_db[i, j, u, v] = dx[u][v]
+        else:
+            st, c, x, th, ar, ch = straight_exit(a, e, r[j], b)
+        status[i, j] = st
+        wrap[i, j] = th
+        arc[i, j] = ar
+        chord[i, j] = ch
+        for u in range(3):
+            centre[i, j, u] = c[u]
+            exit_point[i, j, u] = x[u]
 
 
 @jit
-def _store(A, E, r, B, k, m, status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db):
-    """Solve cable (k // m, k % m) of a batch and write its results (derivatives if given)."""
-    i, j = k // m, k % m
-    st, c, x, th, ar, ch, dx, dw = straight_exit_derivatives(A[j], E[j], r[j], B[i, j])
-    status[i, j] = st
-    wrap[i, j] = th
-    arc[i, j] = ar
-    chord[i, j] = ch
-    for u in range(3):
-        centre[i, j, u] = c[u]
-        exit_point[i, j, u] = x[u]
-    if dx_db.shape[0] > 0:
-        for u in range(3):
-            dwrap_db[i, j, u] = dw[u]
-            for v in range(3):
-                dx_db[i, j, u, v] = dx[u][v]
-
-
 def _allocate(n, m, derivatives):
     """The result arrays of a batch of n poses of m cables."""
     nd = n if derivatives else 0
@@ -247,12 +279,10 @@ def _allocate(n, m, derivatives):
     )
 
 
-_allocate_jit = jit(_allocate)
-
-
 @jit(parallel=True)
 def straight_exits(A, E, r, B, derivatives):
-    """`straight_exit_derivatives` over a batch of poses, shared between the cores.
+    """`straight_exit` (or `straight_exit_derivatives`) over a batch of poses, shared between
+    the cores.
 
     Parameters
     ----------
@@ -276,18 +306,50 @@ def straight_exits(A, E, r, B, derivatives):
     dx_db : ndarray, shape (n, m, 3, 3), or (0, m, 3, 3) without derivatives [-]
     dwrap_db : ndarray, shape (n, m, 3), or (0, m, 3) without derivatives [rad/m]
     """
-    n, m = B.shape[0], B.shape[1]
-    out = _allocate_jit(n, m, derivatives)
-    for k in numba.prange(n * m):
-        _store(A, E, r, B, k, m, *out)
-    return out
+    status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db = _allocate(
+        B.shape[0], B.shape[1], derivatives
+    )
+    for i in numba.prange(B.shape[0]):
+        _pose(
+            A,
+            E,
+            r,
+            B,
+            i,
+            derivatives,
+            status,
+            centre,
+            exit_point,
+            wrap,
+            arc,
+            chord,
+            dx_db,
+            dwrap_db,
+        )
+    return status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db
 
 
 @jit
 def straight_exits_serial(A, E, r, B, derivatives):
     """`straight_exits` on one core (small batches, where starting threads costs more)."""
-    n, m = B.shape[0], B.shape[1]
-    out = _allocate_jit(n, m, derivatives)
-    for k in range(n * m):
-        _store(A, E, r, B, k, m, *out)
-    return out
+    status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db = _allocate(
+        B.shape[0], B.shape[1], derivatives
+    )
+    for i in range(B.shape[0]):
+        _pose(
+            A,
+            E,
+            r,
+            B,
+            i,
+            derivatives,
+            status,
+            centre,
+            exit_point,
+            wrap,
+            arc,
+            chord,
+            dx_db,
+            dwrap_db,
+        )
+    return status, centre, exit_point, wrap, arc, chord, dx_db, dwrap_db
