@@ -23,23 +23,16 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
-
-def caspr_one(A, e, r, B):
-    """CASPR's steps for one cable (wrap measured over the full turn)."""
-    n_plane = np.cross(e, B - A)
-    n_unit = n_plane / np.linalg.norm(n_plane)
-    v_fc = np.cross(n_plane, e)
-    C = A + r * v_fc / np.linalg.norm(v_fc)
-    rho = r / np.linalg.norm(B - C)
-    X = C + rho**2 * (B - C) - rho * math.sqrt(1.0 - rho**2) * np.cross(n_unit, B - C)
-    u, v = A - C, X - C
-    wrap = math.atan2(np.dot(np.cross(u, v), n_unit), np.dot(u, v)) % (2.0 * math.pi)
-    return X, wrap
+# CASPR's steps for one cable: the reference the tests use.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from references.pulley_ref import caspr_exit
 
 
 def caspr_vectorised(A, e, r, B):
@@ -60,15 +53,6 @@ def caspr_vectorised(A, e, r, B):
     return X, wrap
 
 
-def best(fn, repeat: int = 3) -> tuple[float, object]:
-    t_best, out = math.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        t_best = min(t_best, time.perf_counter() - t0)
-    return t_best, out
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=100_000)
@@ -79,6 +63,8 @@ def main() -> None:
     if args.cold:
         os.environ["CABLESAG_CACHE_DIR"] = tempfile.mkdtemp(prefix="cablesag-bench-")
 
+    # (imported once the cache folder is set: cablesag fixes it on import)
+    from bench_workspace import best
     from cablesag import geometry, pulleys
     from cablesag._core import pulleys as kernels
     from cablesag.robot import load_robot
@@ -120,7 +106,7 @@ def main() -> None:
     idx = rng.choice(n, size=min(args.sample, n), replace=False)
     cable = idx % robot.m
     t_caspr, caspr = best(
-        lambda: [caspr_one(A[i], E[i], r[i], flat_B[k]) for k, i in zip(idx, cable, strict=True)],
+        lambda: [caspr_exit(A[i], E[i], r[i], flat_B[k]) for k, i in zip(idx, cable, strict=True)],
         repeat=1,
     )
     t_vec, (X_vec, wrap_vec) = best(lambda: caspr_vectorised(A, E, r, B))
@@ -129,7 +115,7 @@ def main() -> None:
     rows.append(("CASPR's steps, numpy vectorised", n / t_vec))
 
     exit_ours, wrap_ours = ours[2].reshape(-1, 3), ours[3].reshape(-1)
-    err_loop = max(np.abs(exit_ours[k] - X).max() for k, (X, _) in zip(idx, caspr, strict=True))
+    err_loop = max(np.abs(exit_ours[k] - X).max() for k, (X, _, _) in zip(idx, caspr, strict=True))
     err_vec = np.abs(ours[2] - X_vec).max()
     err_wrap = np.abs(wrap_ours - wrap_vec.reshape(-1)).max()
 
