@@ -25,7 +25,8 @@ if TYPE_CHECKING:
 
 __all__ = ["StraightExits", "straight_exits"]
 
-# Below this many cables one core is faster than starting the threads.
+# Below this many cables (about 2 ms of work on one core) starting the threads, a few tenths of
+# a millisecond, saves too little.
 _PARALLEL_MIN = 20_000
 
 

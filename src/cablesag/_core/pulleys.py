@@ -25,9 +25,11 @@ point X towards B and e3 the unit normal of the plane:
 
 (the first term: X slides along the circle; the second: the plane swivels about the axis).
 
-The scalar kernels take A, e and B as 3-tuples of floats (or 1-d arrays of 3) and return
-tuples; the batch kernels loop over them. Callers have checked their inputs: e is a unit
-vector, r >= 0, everything finite. A radius of 0 is no pulley: the cable leaves from A.
+The scalar kernels take A, e and B as 3-tuples of floats (1-d arrays of 3 work too, but a row
+of an array passed per call is a new array object, which costs about as much as the
+arithmetic) and return tuples; the batch kernels loop over them. Callers have checked their
+inputs: e is a unit vector, r >= 0, everything finite. A radius of 0 is no pulley: the cable
+leaves from A.
 """
 
 from __future__ import annotations

@@ -148,9 +148,6 @@ def _platform(bodies: Path) -> dict[str, Any]:
     }
 
 
-_PULLEY_TAGS = ("base_rotating_pulley",)
-
-
 def _pulley(source: str, pulley: ET.Element, where: str) -> tuple[np.ndarray, float, list[float]]:
     """A ``base_rotating_pulley``: its fixed entry point [m], radius [m] and entry vector."""
     values = [
@@ -178,13 +175,15 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
     names, anchors, attachments, fmin, fmax = [], [], [], [], []
     radii: list[float] = []
     entries: list[list[float]] = []
+    any_pulley = False
     for i, cable in enumerate(c for c in chosen[0] if c.tag.startswith("cable_")):
         name = cable.get("name", f"cable {i + 1}")
         where = f"cable_set {wanted!r}, cable {i} ({name!r})"
         points = cable.findall("./attachments/attachment")
         pulleys = cable.findall("./attachments/base_rotating_pulley")
         unread = sorted(
-            {e.tag for e in cable.findall("./attachments/*")} - {"attachment", *_PULLEY_TAGS}
+            {e.tag for e in cable.findall("./attachments/*")}
+            - {"attachment", "base_rotating_pulley"}
         )
         if unread:
             raise ValueError(
@@ -222,6 +221,7 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
                     f"link 1 (platform), got link 0"
                 )
             by_link[0], radius, entry = _pulley(src, pulleys[0], f"{where}: base_rotating_pulley")
+            any_pulley = True
         if set(by_link) != {0, 1}:
             raise ValueError(
                 f"{src}: {where}: needs one attachment on link 0 (base) and one on link 1 "
@@ -264,9 +264,7 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
         "attachments": np.array(attachments),
         "tension_min": np.array(fmin),
         "tension_max": np.array(fmax),
-        "pulleys": (np.array(radii), np.array(entries))
-        if any(c.find("./attachments/base_rotating_pulley") is not None for c in chosen[0])
-        else None,
+        "pulleys": (np.array(radii), np.array(entries)) if any_pulley else None,
     }
 
 
