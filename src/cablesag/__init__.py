@@ -6,7 +6,8 @@ The main entry points are imported lazily so that ``import cablesag`` stays chea
 - :func:`inverse_kinematics` -- unstrained cable lengths for a pose, with every cable model;
 - :func:`tension_distribution` -- the cable tensions that hold a pose;
 - :func:`forward_statics` -- where the platform settles for given unstrained lengths;
-- :func:`wrench_feasible` -- the wrench-feasible workspace on a grid.
+- :func:`wrench_feasible` -- the wrench-feasible workspace on a grid;
+- :func:`calibrate` -- cable stiffness, mass and geometry identified from measured poses.
 
 Cable models live in :mod:`cablesag.cables`.  Symbols (H, V, L0, EA, w, mu, nu, eta) are
 defined once in ``docs/glossary.md``.
@@ -29,6 +30,7 @@ _LAZY = {
     "tension_distribution": "cablesag.statics.analysis",
     "forward_statics": "cablesag.kinematics.forward",
     "wrench_feasible": "cablesag.workspace",
+    "calibrate": "cablesag.calibration",
 }
 
 __all__ = ["__version__", *_LAZY]
