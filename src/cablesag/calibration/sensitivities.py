@@ -206,14 +206,22 @@ def cable_force_sensitivities(
     -------
     CableForceSensitivities
     """
-    ev = irvine(H, V, L0, EA, w)
+    H, V, L0, EA, w = np.broadcast_arrays(
+        *(np.asarray(a, dtype=np.float64) for a in (H, V, L0, EA, w))
+    )
+    shape = H.shape
+    # (irvine is called on 1-d arrays: with 0-d inputs and a low point inside the cable it
+    # fails in its item assignment)
+    ev = irvine(*(np.atleast_1d(a) for a in (H, V, L0, EA, w)))
     der = irvine_parameter_derivatives(H, V, L0, EA, w)
-    det = ev.dx_dH * ev.dz_dV - ev.dx_dV * ev.dx_dV
-    s_hx = ev.dz_dV / det
-    s_hz = -ev.dx_dV / det
-    s_vz = ev.dx_dH / det
+    c_hh, c_hv, c_vv = (np.reshape(c, shape) for c in (ev.dx_dH, ev.dx_dV, ev.dz_dV))
+    det = c_hh * c_vv - c_hv * c_hv
+    s_hx = c_vv / det
+    s_hz = -c_hv / det
+    s_vz = c_hh / det
 
     def forces(dx: FloatArray, dz: FloatArray) -> tuple[FloatArray, FloatArray]:
+        dx, dz = np.reshape(dx, shape), np.reshape(dz, shape)
         return -(s_hx * dx + s_hz * dz), -(s_hz * dx + s_vz * dz)
 
     dH_dL0, dV_dL0 = forces(ev.dx_dL0, ev.dz_dL0)
