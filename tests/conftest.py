@@ -33,3 +33,12 @@ def caspr_models() -> Path:
     if not SHARED_MODELS.is_dir():
         pytest.skip(f"CASPR sample models not found at {SHARED_MODELS}")
     return SHARED_MODELS
+
+
+@pytest.fixture(scope="session")
+def cogiro_measurements() -> Path:
+    """The laser-tracker measurements of the paper's Table I shared beside the checkout."""
+    path = SHARED_MODELS.parent / "cogiro-measurements" / "table1-odd-poses.csv"
+    if not path.is_file():
+        pytest.skip(f"shared measurements not found at {path}")
+    return path
