@@ -85,7 +85,7 @@ def test_bad_input_is_refused(kwargs, error, match):
 
 
 def test_robot_must_be_a_robot():
-    with pytest.raises(TypeError, match="robot must be a cablesag.Robot"):
+    with pytest.raises(TypeError, match=r"robot must be a cablesag\.Robot"):
         cablesag.calibrate("cogiro", L0=np.ones((1, 8)), measured_com=np.zeros((1, 3)), mass=1.0)
 
 

@@ -701,7 +701,7 @@ def calibrate(
         elif note:
             message += f"; {note}"
 
-    calibrated = _calibrated_robot(robot, pset, theta, M)
+    calibrated = _calibrated_robot(robot, pset, theta, std, M)
     orientation = None
     if E is not None:
         orientation = np.where(
@@ -899,7 +899,9 @@ def _cross_validate(
     return out, ""
 
 
-def _calibrated_robot(robot: Any, pset: ParameterSet, theta: FloatArray, mass: FloatArray) -> Any:
+def _calibrated_robot(
+    robot: Any, pset: ParameterSet, theta: FloatArray, std: FloatArray, mass: FloatArray
+) -> Any:
     calibrated, _, _ = pset.apply(theta)
     values = pset.full_values(theta)
     changes: dict[str, Any] = {}
@@ -909,7 +911,8 @@ def _calibrated_robot(robot: Any, pset: ParameterSet, theta: FloatArray, mass: F
         if platform > 0:
             changes["mass"] = platform
     text = ", ".join(
-        f"{label} = {v:.6g} [{unit_of(label)}]" for label, v in zip(pset.labels, theta, strict=True)
+        f"{label} = {v:.6g} +/- {s:.2g} [{unit_of(label)}]"
+        for label, v, s in zip(pset.labels, theta, std, strict=True)
     )
     note = f"Calibrated from measured poses: {text}."
     changes["description"] = (str(robot.description).rstrip() + "\n" + note).strip()
