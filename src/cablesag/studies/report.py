@@ -515,6 +515,9 @@ def write_report(result: Any, robot: Any, path: str | Path, *, quick: bool = Fal
             "not reproduced here (they are measurements on the real robot).\n"
         )
         text.append(pose_table(tables["poses"]))
+    calibration = getattr(result, "calibration", None)
+    if calibration is not None:
+        text.append(calibration.markdown)
     text.append(_workspace_section(result, out_dir))
     text.append(_figures_section(out_dir))
     text.append(_failures_section(tables))

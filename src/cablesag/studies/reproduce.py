@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from cablesag.studies.common import StudyTable
+from cablesag.studies.common import StudyTable, is_cogiro
 from cablesag.studies.payload import run_payload_study
 from cablesag.studies.poses import pose_table, run_poses_study
 from cablesag.studies.trajectory import run_trajectory_study
@@ -47,6 +47,8 @@ class ReproduceResult:
         Wall time per study [s].
     workspace : object
         What the workspace study returned (None if it did not run).
+    calibration : CalibrationStudy or None
+        The calibration on the measured Table I poses (CoGiRo only).
     notes : list of str
         What did not run and why.
     """
@@ -57,6 +59,7 @@ class ReproduceResult:
     seconds: dict[str, float] = field(default_factory=dict)
     workspace: Any = None
     notes: list[str] = field(default_factory=list)
+    calibration: Any = None
 
 
 STUDIES = ("trajectory", "payload", "poses", "workspace", "figures", "report")
@@ -122,6 +125,15 @@ def reproduce(
         result.files.append(table.to_csv(out / f"{name}.csv"))
         result.seconds[name] = time.perf_counter() - start
     result.files.append(_write(out / "poses_table.md", pose_table(result.tables["poses"])))
+    if is_cogiro(robot):  # the measured poses shipped are CoGiRo's
+        start = time.perf_counter()
+        from cablesag.studies.calibration import run_calibration_study
+
+        result.calibration = run_calibration_study(
+            robot, out, plots=plots, poses_nominal=result.tables["poses"]
+        )
+        result.files.extend(result.calibration.files)
+        result.seconds["calibration"] = time.perf_counter() - start
 
     if workspace:
         start = time.perf_counter()
