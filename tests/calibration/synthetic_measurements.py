@@ -46,6 +46,20 @@ def ik_method(robot: Any) -> str:
     return "polygon" if robot.m == robot.dof + 2 else "qp"
 
 
+def commanded_lengths(robot: Any, com: Any, *, mass: float, euler: Any = (0.0, 0.0, 0.0)) -> Any:
+    """hefty-r2 lengths of the nominal robot: what a controller would command."""
+    return cablesag.inverse_kinematics(
+        robot,
+        com=com,
+        euler=euler,
+        mass=mass,
+        model="hefty-r2",
+        method=ik_method(robot),
+        nu_warn=np.inf,
+        eta_warn=np.inf,
+    )
+
+
 def feasible_poses(robot: Any, n: int, rng: np.random.Generator, *, mass: float) -> np.ndarray:
     """n centres of mass inside the inner part of the workspace box where the IK is feasible."""
     box = np.asarray(robot.bounds, dtype=float)
@@ -55,15 +69,7 @@ def feasible_poses(robot: Any, n: int, rng: np.random.Generator, *, mass: float)
     out: list[np.ndarray] = []
     while len(out) < n:
         com = rng.uniform(lo, hi, size=(4 * n, 3))
-        ik = cablesag.inverse_kinematics(
-            robot,
-            com=com,
-            mass=mass,
-            model="hefty-r2",
-            method=ik_method(robot),
-            nu_warn=np.inf,
-            eta_warn=np.inf,
-        )
+        ik = commanded_lengths(robot, com, mass=mass)
         out.extend(com[np.asarray(ik.feasible)])
     return np.array(out[:n])
 
@@ -80,15 +86,7 @@ class Synthetic:
 def make(nominal: Any, truth: Truth, n: int, rng: np.random.Generator, *, mass: float) -> Synthetic:
     """Noise-free synthetic measurements of ``n`` poses."""
     com = feasible_poses(nominal, n, rng, mass=mass)
-    L0 = cablesag.inverse_kinematics(
-        nominal,
-        com=com,
-        mass=mass,
-        model="hefty-r2",
-        method=ik_method(nominal),
-        nu_warn=np.inf,
-        eta_warn=np.inf,
-    ).L0
+    L0 = commanded_lengths(nominal, com, mass=mass).L0
     true = truth.robot(nominal)
     real = L0 + (0.0 if truth.length_offset is None else np.asarray(truth.length_offset))
     m_true = mass if truth.mass is None else truth.mass

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-from synthetic_measurements import feasible_poses, ik_method
+from synthetic_measurements import commanded_lengths, feasible_poses
 
 import cablesag
 from cablesag.calibration import sensitivity
@@ -45,16 +45,7 @@ def test_derivatives_match_finite_differences(name, rng):
     com = feasible_poses(robot, 12, rng, mass=mass)
     # an orientation away from 0, so that every rotation term is exercised
     euler = rng.uniform(-0.02, 0.02, size=(12, 3))
-    ik = cablesag.inverse_kinematics(
-        robot,
-        com=com,
-        euler=euler,
-        mass=mass,
-        model="hefty-r2",
-        method=ik_method(robot),
-        nu_warn=np.inf,
-        eta_warn=np.inf,
-    )
+    ik = commanded_lengths(robot, com, mass=mass, euler=euler)
     keep = np.flatnonzero(np.asarray(ik.feasible))[:3]
     assert keep.size == 3
     com, L0 = com[keep], np.asarray(ik.L0)[keep]

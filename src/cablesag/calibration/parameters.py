@@ -221,29 +221,36 @@ class ParameterSet:
                 values[e.name] = float(v)
         return values
 
-    def identified(self) -> dict[str, Any]:
-        """For each named parameter: True, or a bool array marking the identified entries."""
+    def _shape(self, name: str) -> tuple[int, ...]:
+        m = self.robot.m
+        return {
+            "EA_per_cable": (m,),
+            "length_offset": (m,),
+            "com_offset": (3,),
+            "anchors": (m, 3),
+        }.get(name, ())
+
+    def _in_shapes(self, per_entry: list[Any], fill: Any) -> dict[str, Any]:
+        """``per_entry`` (one value per entry) placed in each parameter's shape, ``fill``
+        elsewhere."""
         out: dict[str, Any] = {}
         for name in self.names:
-            shape = np.shape(self.full_values(self.start)[name])
-            out[name] = np.zeros(shape, dtype=bool) if shape else True
-        for e in self.entries:
+            shape = self._shape(name)
+            out[name] = np.full(shape, fill) if shape else fill
+        for e, v in zip(self.entries, per_entry, strict=True):
             if e.index:
-                out[e.name][e.index] = True
+                out[e.name][e.index] = v
+            else:
+                out[e.name] = v
         return out
+
+    def identified(self) -> dict[str, Any]:
+        """For each named parameter: True, or a bool array marking the identified entries."""
+        return self._in_shapes([True] * self.size, False)
 
     def std_arrays(self, std: FloatArray) -> dict[str, Any]:
         """Standard errors in the shapes of :meth:`full_values` (0 for entries not fitted)."""
-        out: dict[str, Any] = {}
-        for name in self.names:
-            shape = np.shape(self.full_values(self.start)[name])
-            out[name] = np.zeros(shape) if shape else 0.0
-        for e, s in zip(self.entries, std, strict=True):
-            if e.index:
-                out[e.name][e.index] = s
-            else:
-                out[e.name] = float(s)
-        return out
+        return self._in_shapes([float(v) for v in std], 0.0)
 
     def apply(self, theta: FloatArray) -> tuple[Any, FloatArray, FloatArray]:
         """The robot, the per-measurement masses [kg] and the length offsets [m] for theta."""
