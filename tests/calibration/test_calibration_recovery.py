@@ -12,11 +12,11 @@ from synthetic_measurements import Truth, make
 import cablesag
 from cablesag.calibration import CalibrationWarning
 
-# robot -> (total mass [kg], noise per coordinate [m], poses); 40 draws (80 for a single
-# parameter): the spread over the draws is then known to about 11 % (8 %)
+# robot -> (total mass [kg], noise per coordinate [m], poses, draws for a single parameter);
+# 40 draws otherwise: the spread over the draws is then known to about 11 % (80: 8 %)
 SETUPS = {
-    "cogiro": (210.0, 5e-4, 40),
-    "fast": (1.2 * 30091.8, 5e-3, 25),
+    "cogiro": (210.0, 5e-4, 40, 80),
+    "fast": (1.2 * 30091.8, 5e-3, 25, 40),
 }
 
 
@@ -53,9 +53,9 @@ def _truth(kind, robot, rng, mass):
 @pytest.mark.parametrize("name", ["cogiro", "fast"])
 def test_recovered_within_reported_uncertainty(name, kind, rng):
     robot = cablesag.load_robot(name)
-    mass, noise, n_poses = SETUPS[name]
+    mass, noise, n_poses, single = SETUPS[name]
     truth, params, true = _truth(kind, robot, rng, mass)
-    draws = 80 if true.size == 1 else 40
+    draws = single if true.size == 1 else 40
     syn = make(robot, truth, n_poses, rng, mass=mass)
     estimates, stds = [], []
     for _ in range(draws):

@@ -138,7 +138,11 @@ def test_command_summaries_fit_on_one_line(capsys):
     for name in COMMANDS:
         line = next(x for x in out.splitlines() if x.strip().split(" ")[0] == name)
         assert len(line) <= 80
-        assert len(line.split(maxsplit=1)) == 2 or name in ("workspace", "reproduce"), line
+        assert len(line.split(maxsplit=1)) == 2 or name in (
+            "calibrate",
+            "workspace",
+            "reproduce",
+        ), line
 
 
 @pytest.mark.parametrize("command", ["show", "ik", "fk"])

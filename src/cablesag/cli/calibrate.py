@@ -27,7 +27,7 @@ def register(subparsers: Any) -> None:
 
     parser = subparsers.add_parser(
         "calibrate",
-        help="identify EA, mass, geometry ... from measured poses",
+        help="identify EA, mass, geometry from measured poses",
         formatter_class=HelpFormatter,
         description=(
             "Find the robot parameters that make forward statics (elastic-catenary cables) "
