@@ -10,6 +10,7 @@ from synthetic_measurements import commanded_lengths, feasible_poses
 
 import cablesag
 from cablesag.calibration import sensitivity
+from cablesag.calibration.sensitivities import rotation_log_jacobian
 
 PARAMS = ("EA_per_cable", "w", "mass", "com_offset", "length_offset", "anchors")
 
@@ -96,3 +97,20 @@ def test_sensitivity_of_ea_follows_the_stretch():
     predicted = s.dcom[0, 2, 0] * float(robot.EA[0])  # d z / d log EA
     assert drop > 0.01
     assert predicted == pytest.approx(drop, rel=0.05)
+
+
+def test_rotation_log_jacobian(rng):
+    # d log(exp(dphi) E)/d dphi against central differences with scipy's rotations
+    v = np.vstack([rng.normal(0.0, 0.5, (4, 3)), [[0.0, 0.0, 0.0], [1e-6, -2e-6, 0.0]]])
+    J = rotation_log_jacobian(v)
+    h = 1e-6
+    for k in range(len(v)):
+        E = Rotation.from_rotvec(v[k])
+        fd = np.empty((3, 3))
+        for j in range(3):
+            d = np.zeros(3)
+            d[j] = h
+            plus = (Rotation.from_rotvec(d) * E).as_rotvec()
+            minus = (Rotation.from_rotvec(-d) * E).as_rotvec()
+            fd[:, j] = (plus - minus) / (2 * h)
+        np.testing.assert_allclose(J[k], fd, atol=1e-8)

@@ -31,6 +31,7 @@ __all__ = [
     "cable_force_sensitivities",
     "cable_world_stiffness",
     "irvine_parameter_derivatives",
+    "rotation_log_jacobian",
 ]
 
 # Below these arguments (asinh(e) - e)/e^2 and asinh(t) - t/sqrt(1 + t^2) come from their
@@ -281,3 +282,26 @@ def cable_world_stiffness(
         + lateral[..., None, None] * (ih - hh)
     )
     return K
+
+
+def rotation_log_jacobian(v: FloatArray) -> FloatArray:
+    """d log(exp([dphi]x) E) / d dphi at rotation vectors v = log(E), shape (n, 3, 3).
+
+    The inverse left Jacobian of SO(3): I - [v]x / 2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [v]x^2,
+    t = |v| (the coefficient -> 1/12 as t -> 0). It turns a small rotation of the platform
+    about the world axes into the change of an orientation error's rotation vector.
+
+    Parameters
+    ----------
+    v : ndarray, shape (n, 3)
+        Rotation vectors [rad], |v| < pi.
+    """
+    theta = np.linalg.norm(v, axis=-1)
+    S = np.zeros((len(v), 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    small = theta < 1e-4
+    ts = np.where(small, 1.0, theta)
+    c = np.where(small, 1.0 / 12.0, 1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.sin(ts)))
+    J: FloatArray = np.eye(3) - 0.5 * S + c[:, None, None] * (S @ S)
+    return J

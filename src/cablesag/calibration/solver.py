@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -30,7 +30,11 @@ from scipy.spatial.transform import Rotation
 from cablesag import geometry
 from cablesag._validation import FloatArray, as_float_array, check_choice, require_positive
 from cablesag.calibration.parameters import ParameterSet, parse_parameters, unit_of
-from cablesag.calibration.sensitivities import cable_force_sensitivities, cable_world_stiffness
+from cablesag.calibration.sensitivities import (
+    cable_force_sensitivities,
+    cable_world_stiffness,
+    rotation_log_jacobian,
+)
 from cablesag.kinematics.forward import forward_statics
 
 __all__ = [
@@ -333,17 +337,15 @@ class _Problem:
         """d(residual)/d(theta) in physical units, shape (n_residuals, P)."""
         sol = self.solve(theta, rows)
         self.accept(sol)  # least_squares asks for the Jacobian at accepted points only
-        d = pose_derivatives(self.pset, sol)  # (n, 6, P)
+        d = _pose_derivatives(self.pset, sol)  # (n, 6, P)
         if self.R_measured is not None:
-            d[:, 3:] = _left_jacobian_inverse(sol.r[:, 3:] / self.length) @ d[:, 3:]
+            d[:, 3:] = rotation_log_jacobian(sol.r[:, 3:] / self.length) @ d[:, 3:]
             d[:, 3:] *= self.length
         return d[self.used(rows)]
 
 
 def _merge(warm: Any, cold: Any) -> Any:
     """The warm-started solves where they converged, the cold ones elsewhere."""
-    from dataclasses import fields, replace
-
     keep = np.asarray(warm.converged) | ~np.asarray(cold.converged)
     out = {}
     for f in fields(warm):
@@ -353,20 +355,7 @@ def _merge(warm: Any, cold: Any) -> Any:
     return replace(warm, **out)
 
 
-def _left_jacobian_inverse(v: FloatArray) -> FloatArray:
-    """J_l^-1 of SO(3) at rotation vectors v (n, 3): d log(exp(dphi) E) = J_l^-1 dphi."""
-    theta = np.linalg.norm(v, axis=-1)
-    S = np.zeros((len(v), 3, 3))
-    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
-    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
-    small = theta < 1e-4
-    ts = np.where(small, 1.0, theta)
-    # 1/theta^2 - (1 + cos theta) / (2 theta sin theta) -> 1/12 as theta -> 0
-    c = np.where(small, 1.0 / 12.0, 1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.sin(ts)))
-    return np.eye(3) - 0.5 * S + c[:, None, None] * (S @ S)
-
-
-def pose_derivatives(pset: ParameterSet, sol: _Solution) -> FloatArray:
+def _pose_derivatives(pset: ParameterSet, sol: _Solution) -> FloatArray:
     """d(centre of mass, small rotation)/d(theta) at a solution, shape (n, 6, P).
 
     Implicit differentiation of the equilibrium F(q, theta) = 0: dq/dtheta = K^-1 dF/dtheta,
@@ -494,7 +483,7 @@ def sensitivity(
     pset = parse_parameters(params, robot, M)
     problem = _Problem(pset, L, np.zeros((len(L), 3)), None, G)
     sol = problem.solve(pset.start, np.arange(len(L)))
-    d = pose_derivatives(pset, sol)
+    d = _pose_derivatives(pset, sol)
     return Sensitivity(
         labels=pset.labels,
         com=np.asarray(sol.fk.com),
