@@ -109,10 +109,13 @@ class CalibrationResult:
         1.4826 x the median absolute deviation of all residual components [m].
     sigma : float
         Residual standard deviation behind ``std`` (Huber's estimate for the loss) [m].
-    rms, rms_before, cv_rms : float
+    rms, rms_before : float
         RMS of |residual| over the measurements that are not outliers, after and before the
-        calibration and in leave-one-group-out prediction [m] (``cv_rms`` NaN-free: None when
-        cross-validation did not run).
+        calibration [m].
+    cv_rms : float or None
+        The same for the leave-one-group-out predictions [m]; None when cross-validation did
+        not run (``cross_validate=False``, one group, or too few residuals without a group:
+        said in ``message``).
     cv_residuals : ndarray, shape (N, 3) or None
         Prediction error of each measurement by the calibration without its group [m].
     groups : ndarray, shape (N,)
@@ -680,6 +683,12 @@ def calibrate(
         )
     if not unc.ok:
         message += f"; {unc.note}"
+    if not before.fk.success:
+        message += (
+            "; forward statics did not converge with the start parameters at measurements "
+            f"{np.flatnonzero(~np.asarray(before.fk.converged)).tolist()} (residuals_before "
+            "there are those of its last iterate)"
+        )
 
     cv_res = None
     cv_rms = None
