@@ -74,7 +74,12 @@ def _asinh_m1_over_e2(e: FloatArray) -> FloatArray:
 
 
 def _asinh_gap(t: FloatArray) -> FloatArray:
-    """asinh(t) - t/sqrt(1 + t^2) for t >= 0, without cancellation near 0."""
+    """asinh(t) - t/sqrt(1 + t^2) for t >= 0, without cancellation near 0.
+
+    The cable models' ``asinh_gap`` (cables/_base.py, being moved into the compiled core)
+    switches to its series at 0.02, where the direct form keeps only ~1e-12; this one at 0.1
+    with two more terms (~1e-13). One of them should serve both once the core has it.
+    """
     small = t < _SERIES_GAP
     t2 = t * t
     # t^3/3 - 3 t^5/10 + 15 t^7/56 - 35 t^9/144 + 315 t^11/1408 - 693 t^13/3328
