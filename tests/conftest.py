@@ -11,7 +11,15 @@ import pytest
 # MoorPy calls breakpoint() on some error paths; make that a no-op in the tests.
 os.environ.setdefault("PYTHONBREAKPOINT", "0")
 
-SHARED_MODELS = Path(__file__).resolve().parents[2] / "shared" / "data" / "caspr-models"
+# Beside the checkout, or beside the folder of its git worktrees.
+SHARED_MODELS = next(
+    (
+        p / "shared" / "data" / "caspr-models"
+        for p in Path(__file__).resolve().parents[2:4]
+        if (p / "shared" / "data" / "caspr-models").is_dir()
+    ),
+    Path(__file__).resolve().parents[2] / "shared" / "data" / "caspr-models",
+)
 
 
 @pytest.fixture
