@@ -193,7 +193,9 @@ def test_external_wrench_batches_masses_and_applied_wrenches(rng, cogiro):
     assert default.shape == (6,)
     np.testing.assert_allclose(default[2], -9.81 * cogiro.mass)
     assert geo.external_wrench(cogiro, mass=np.full((2, 3), 500.0)).shape == (2, 3, 6)
-    with pytest.raises(ValueError, match=r"mass must be > 0 \[kg\], got -5.0"):
+    with pytest.raises(
+        ValueError, match=r"mass is the total moving mass .* got -5.0 \(at index 1\)"
+    ):
         geo.external_wrench(cogiro, mass=[100.0, -5.0])
     with pytest.raises(ValueError, match=r"applied must have shape \(\.\.\., 6\)"):
         geo.external_wrench(cogiro, applied=[1.0, 2.0])

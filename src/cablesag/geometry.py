@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag._validation import FloatArray, as_float_array, require_shape
+from cablesag._validation import FloatArray, as_float_array, require_shape, total_mass
 
 if TYPE_CHECKING:
     from cablesag.robot.description import Robot
@@ -429,8 +429,8 @@ def external_wrench(
     euler : array_like, shape (..., 3)
         Orientation, intrinsic X-Y-Z Euler angles [rad].
     mass : array_like, shape (...), optional
-        Total moving mass, taken at the platform's centre of mass [kg], > 0; default the
-        platform mass ``robot.mass``.
+        Total moving mass, taken at the platform's centre of mass [kg], >= the platform's
+        own ``robot.mass`` (its default).
     applied : array_like, shape (..., 6), optional
         Further wrench on the platform [N, N m], moments about the platform origin.
     rotation : array_like, shape (..., 3, 3), optional
@@ -443,14 +443,7 @@ def external_wrench(
         is W tau + w_ext = 0.
     """
     R = _rotation(euler, rotation)
-    if mass is None:
-        mass_arr = np.asarray(robot.mass)
-    else:
-        mass_arr = as_float_array("mass", mass, unit="kg")
-        bad = ~(mass_arr > 0)
-        if bad.any():
-            shown = mass_arr if mass_arr.ndim == 0 else mass_arr[bad][0]
-            raise ValueError(f"mass must be > 0 [kg], got {float(shown)!r}")
+    mass_arr = total_mass(robot, mass)
     app = None
     if applied is not None:
         app = as_float_array("applied", applied, unit="N, N m")

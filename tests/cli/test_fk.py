@@ -99,4 +99,7 @@ def test_bad_lengths_are_refused(capsys, lengths_given, match):
 def test_bad_mass_is_refused(capsys, lengths):
     code = main(["fk", "--lengths", *lengths, "--mass", "0"])
     assert code == 2
-    assert "mass must be > 0 [kg], got 0.0" in capsys.readouterr().err
+    assert (
+        "mass is the total moving mass (platform and payload) [kg] and must be >= the "
+        "platform's own mass 91.058 kg of robot 'cogiro', got 0.0" in capsys.readouterr().err
+    )

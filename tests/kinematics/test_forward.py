@@ -375,7 +375,7 @@ def test_mass_per_pose_and_applied_force(cogiro):
         ({"L0": np.r_[np.ones(7) * 8.0, -1.0]}, r"L0 must be > 0"),
         ({"L0": np.r_[np.ones(7) * 8.0, np.nan]}, r"L0 must be finite \[m\]"),
         ({"L0": ["a"] * 8}, r"L0 must be a real number"),
-        ({"mass": -3.0}, r"mass must be > 0 \[kg\], got -3.0"),
+        ({"mass": -3.0}, r"mass is the total moving mass .* got -3.0"),
         ({"mass": np.nan}, r"mass must be finite"),
         ({"guess_com": (0.0, 1.0)}, r"guess_com must have shape \(\.\.\., 3\)"),
         ({"guess_euler": (0.0, np.inf, 0.0)}, r"guess_euler must be finite"),

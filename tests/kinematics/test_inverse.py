@@ -207,7 +207,7 @@ def test_validity_warning_is_issued_and_filterable(robot):
         inverse_kinematics(robot, com=TABLE_I, mass=MASS, nu_warn=1e-3)  # no error raised
     # CoGiRo's 100 N lower bound on H keeps nu below the default threshold (w x_b / 100 N);
     # with a 5 N bound a light platform far off-centre passes it
-    slack = cablesag.load_robot("cogiro", tension_min=5.0)
+    slack = cablesag.load_robot("cogiro", tension_min=5.0, mass=20.0)
     with pytest.warns(
         CableModelValidityWarning, match=r"nu_max > 0\.1: 0\.2\d* at 1 pose\(s\) \(hefty-r2\)"
     ):

@@ -141,3 +141,26 @@ def test_inertia_given_about_the_joint_is_moved_to_the_centre_of_mass(cogiro_cop
     path.write_text(text, encoding="utf-8")
     robot_joint = load_caspr(cogiro_copy / "CoGiRo_cables.xml", **COGIRO_CABLE)
     np.testing.assert_allclose(robot_joint.inertia, robot_com.inertia, rtol=0, atol=1e-12)
+
+
+def test_duplicate_cable_names_are_refused(cogiro_copy):
+    path = cogiro_copy / "CoGiRo_cables.xml"
+    text = path.read_text(encoding="utf-8")
+    assert 'name="cable 2"' in text
+    path.write_text(text.replace('name="cable 2"', 'name="cable 1"', 1), encoding="utf-8")
+    with pytest.raises(
+        ValueError,
+        match=r"CoGiRo_cables.xml: cable_set 'original', cable 1 \('cable 1'\): cable names "
+        r"must be unique, but cable 0 of the set is also named 'cable 1'",
+    ):
+        load_caspr(path, **COGIRO_CABLE)
+
+
+def test_a_file_that_is_not_utf8_is_refused_naming_the_file(cogiro_copy):
+    path = cogiro_copy / "CoGiRo_cables.xml"
+    text = path.read_text(encoding="utf-8")
+    path.write_bytes(text.replace("original", "origin\u00e9l").encode("latin-1"))
+    with pytest.raises(
+        ValueError, match=r"CoGiRo_cables.xml: not valid XML: .* \(byte 0xe9 on line \d+ is not "
+    ):
+        load_caspr(path, **COGIRO_CABLE)

@@ -70,7 +70,10 @@ def test_shared_attachment_and_exit_points_are_legal():
         ({"tension_min": -5.0}, r"tension_min\[0\] must be >= 0 \[N\], got -5.0"),
         ({"mass": 0.0}, r"mass must be a finite number > 0 \[kg\], got 0.0"),
         ({"mass": float("nan")}, r"mass must be a finite number > 0 \[kg\], got nan"),
-        ({"mass": "heavy"}, r"mass must be a real number .*\[kg\], got 'heavy'"),
+        (
+            {"mass": "heavy"},
+            r"mass must be a real number .*\[kg\] \(text is not a number\), got 'heavy'",
+        ),
         ({"EA": [1e5] * 5}, r"EA must be a number or have shape \(6,\)"),
         ({"attachments": np.zeros((5, 3))}, r"attachments must have shape \(6, 3\)"),
         ({"anchors": np.zeros((6, 2))}, r"anchors must have shape \(m, 3\)"),
@@ -89,6 +92,15 @@ def test_shared_attachment_and_exit_points_are_legal():
             r"got 0.0",
         ),
         ({"bounds": [[0, 0, 0]]}, r"bounds must have shape \(2, 3\)"),
+        # issue 13: bools and text that numpy would read as numbers
+        ({"mass": True}, r"mass must be a real number .*\(a bool is not a number\), got True"),
+        ({"EA": "8"}, r"EA must be a real number .*\(text is not a number\), got '8'"),
+        ({"w": [0.5] * 5 + [True]}, r"w must be a real number .*\(a bool is not a number\)"),
+        ({"gravity": np.bool_(True)}, r"gravity must be a real number .*a bool is not"),
+        (
+            {"cable_names": ("a", "b", "c", "a", "e", "f")},
+            r"cable_names\[3\] must be unique, but cable 0 has the same name, got 'a'",
+        ),
     ],
 )
 def test_refusals_name_the_field_index_value_and_rule(change, match):
@@ -136,3 +148,29 @@ def test_equality_and_hash():
     assert a != a.replace(w=0.6)
     assert a != a.replace(cable_names=tuple("abcdef"))
     assert "hexa" in repr(a)
+
+
+def test_more_cables_than_the_limit_are_refused():
+    from cablesag.robot.description import MAX_CABLES
+
+    m = MAX_CABLES + 1
+    fields = _fields(m)
+    with pytest.raises(
+        RobotFieldError, match=rf"anchors must hold at most MAX_CABLES = {MAX_CABLES}"
+    ):
+        Robot(**fields)
+    assert Robot(**_fields(MAX_CABLES)).m == MAX_CABLES
+
+
+def test_within_limits_checks_both_end_tensions(rng):
+    robot = Robot(**{**_fields(), "tension_min": 10.0, "tension_max": 1000.0})
+    tA = np.array([10.0, 999.0, 1000.5, 500.0, np.nan, 9.0])
+    tB = np.array([12.0, 1000.0, 900.0, 5.0, 500.0, 500.0])
+    np.testing.assert_array_equal(
+        robot.within_limits(tA, tB), [True, True, False, False, False, False]
+    )
+    # on the bound to rounding still counts; batches broadcast
+    assert robot.within_limits(1000.0 * (1 + 1e-12), 500.0).all()
+    batch = rng.uniform(0.0, 1100.0, (4, 3, 6))
+    inside = (batch >= 10.0) & (batch <= 1000.0)
+    np.testing.assert_array_equal(robot.within_limits(batch, 500.0), inside)

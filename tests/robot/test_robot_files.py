@@ -199,3 +199,29 @@ def test_load_robot_overrides_are_validated():
     assert robot.mass == 210.0
     with pytest.raises(ValueError, match=r"w\[0\] must be >= 0"):
         load_robot("cogiro", w=-1.0)
+
+
+def test_duplicate_cable_names_are_refused(tmp_path, cogiro_text):
+    # issue 13: two cables of the same name were accepted
+    text = cogiro_text.replace('name = "cable 2"', 'name = "cable 1"', 1)
+    with pytest.raises(
+        ValueError, match=r"cables\[1\]\.name must be unique, but cable 0 has the same name"
+    ):
+        load_robot(_write(tmp_path, text))
+
+
+def test_a_file_that_is_not_utf8_is_refused_naming_the_file(tmp_path, cogiro_text):
+    path = tmp_path / "latin.toml"
+    path.write_bytes(cogiro_text.replace("CoGiRo", "CoGiRo \u00e9", 1).encode("latin-1"))
+    with pytest.raises(ValueError, match=r"latin\.toml: a robot file must be UTF-8 text, but "):
+        load_robot(path)
+
+
+def test_more_cables_than_the_limit_are_refused_before_parsing(tmp_path, cogiro_text):
+    from cablesag.robot.description import MAX_CABLES
+
+    head, _, cable = cogiro_text.partition("[[cables]]")
+    cable = "[[cables]]" + cable.split("[[cables]]")[0]
+    text = head + cable.replace('name = "cable 1"\n', "") * (MAX_CABLES + 1)
+    with pytest.raises(ValueError, match=rf"holds {MAX_CABLES + 1} \[\[cables\]\] tables, more "):
+        load_robot(_write(tmp_path, text))

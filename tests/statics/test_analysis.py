@@ -223,7 +223,7 @@ def test_bad_input_names_the_argument(robot):
         tension_distribution(robot, com=(0, 0, 1), analysis="rigid")
     with pytest.raises(ValueError, match=r"bounds must be one of 'H', 'tension_B'"):
         tension_distribution(robot, com=(0, 0, 1), bounds="T")
-    with pytest.raises(ValueError, match=r"mass must be > 0 \[kg\], got -1.0"):
+    with pytest.raises(ValueError, match=r"mass is the total moving mass .* got -1.0"):
         tension_distribution(robot, com=(0, 0, 1), mass=-1.0)
     with pytest.raises(ValueError, match=r"com must be finite"):
         tension_distribution(robot, com=(0, np.nan, 1))

@@ -99,7 +99,7 @@ def test_infeasible_pose_is_reported_not_nan(cogiro):
 def test_bad_inputs(cogiro):
     with pytest.raises(ValueError, match=r"com must have shape \(\.\.\., 3\)"):
         evaluate(cogiro, [0.0, 1.0], mass=100.0)
-    with pytest.raises(ValueError, match=r"mass must be > 0 \[kg\], got -1.0"):
+    with pytest.raises(ValueError, match=r"mass is the total moving mass .* got -1.0"):
         evaluate(cogiro, [0.0, 0.0, 1.0], mass=-1.0)
     with pytest.raises(ValueError, match=r"mass must be a scalar or have shape \(2,\)"):
         evaluate(cogiro, np.zeros((2, 3)), mass=[100.0, 200.0, 300.0])

@@ -102,7 +102,9 @@ def test_payload_masses_and_explicit_inputs(cogiro):
     t = run_payload_study(cogiro, masses=[150.0, 250.0], models=("massless", "hefty-r2"))
     assert t.models == ("massless", "hefty-r2")
     np.testing.assert_array_equal(t.column("mass", "massless"), [150.0, 250.0])
-    with pytest.raises(ValueError, match=r"masses must be > 0 \[kg\]"):
+    with pytest.raises(
+        ValueError, match=r"masses is the total moving mass .* >= the platform's own mass"
+    ):
         run_payload_study(cogiro, masses=[100.0, 0.0])
     with pytest.raises(ValueError, match=r"com must have shape \(3,\)"):
         run_payload_study(cogiro, com=[[0.0, 0.0, 0.0]])

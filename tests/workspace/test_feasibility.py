@@ -266,7 +266,7 @@ def test_progress_reports_every_point(cogiro, rng):
         (dict(analysis="exact"), "analysis must be one of"),
         (dict(nu_min=0.0), "nu_min must be > 0"),
         (dict(eta_max=-1.0), "eta_max must be > 0"),
-        (dict(mass=-5.0), r"mass must be > 0 \[kg\]"),
+        (dict(mass=-5.0), r"mass is the total moving mass .* >= the platform's own mass"),
         (dict(euler=[0.0, 0.0]), r"euler must have shape \(\.\.\., 3\)"),
         (dict(wrench_box=np.zeros((2, 3))), r"wrench_box must have shape \(2, 6\)"),
         (dict(wrench_box=[[1.0] * 6, [0.0] * 6]), "upper row must be >= lower row"),

@@ -28,7 +28,14 @@ _EPILOG = epilog(
     "Which analysis feeds which model: with --analysis simplified, massless and elastic use "
     "the massless tension distribution and the other models the simplified one (the paper's "
     "Sec. VI); with massless or exact, every model uses that analysis' H.",
-    "Exit status: 0 if the pose is feasible for every model shown, 1 if not, 2 on bad input.",
+    "Tension limits: with --bounds H (eq. 24, the paper's choice and the default) the limits "
+    "bound the horizontal component H, so an end tension sqrt(H^2 + V^2) may pass "
+    "tension_max at a feasible pose; --bounds tension_B bounds the tension at B instead. "
+    "Either way 'within limits' (within_limits in --json) says whether both end tensions of "
+    "every cable are within the robot's limits.",
+    "Exit status: 0 if every model shown has a valid answer at the pose, 1 if one has not "
+    "(its analysis found no forces within the bounds, or its inverse failed: the output says "
+    "which and why), 2 on bad input.",
     examples=(
         "cablesag ik --com 0 0 1 --mass 210",
         "cablesag ik --com 2 1 1 --euler 0 0 5 --degrees --model hefty-r2 --analysis exact",
@@ -76,8 +83,8 @@ def register(subparsers: Any) -> None:
         "--bounds",
         default="H",
         metavar="|".join(BOUNDS),
-        help="quantity the tension limits bound in the simplified and exact analyses "
-        "(default: H, eq. 24)",
+        help="quantity the tension limits bound in the simplified and exact analyses: H "
+        "(eq. 24, the default; end tensions may then pass the limits) or tension_B",
     )
     p.add_argument(
         "--nu-warn",
@@ -131,8 +138,9 @@ def run(args: argparse.Namespace) -> int:
     first = next(iter(results.values()))
     statics = first.statics
     mass = robot.mass if args.mass is None else args.mass
-    feasible = all(bool(r.feasible) for r in results.values())
-    reasons = sorted({str(r.reason) for r in results.values() if not bool(r.feasible)})
+    valid = {name: r for name, r in results.items() if bool(r.feasible)}
+    feasible = len(valid) == len(results)
+    notes += [note for note in [_limits_note(robot, valid, args.bounds)] if note]
     position = np.asarray(statics.position)
     com = com_from_position(robot, position, euler)
     summary = {
@@ -145,14 +153,17 @@ def run(args: argparse.Namespace) -> int:
         "com": floats(com),
         "euler": floats(euler),
         "feasible": feasible,
-        "reason": "; ".join(reasons),
-        # The worst case over the models shown.
-        "nu_max": floats(np.nanmax([r.nu_max for r in results.values()])) if feasible else None,
-        "eta_max": floats(np.nanmax([r.eta_max for r in results.values()])) if feasible else None,
+        "reason": _reasons(results),
+        "within_limits": bool(valid) and all(bool(r.within_limits) for r in valid.values()),
+        # The worst case over the models with an answer.
+        "nu_max": floats(max(float(r.nu_max) for r in valid.values())) if valid else None,
+        "eta_max": floats(max(float(r.eta_max) for r in valid.values())) if valid else None,
         "models": {
             name: {
                 "analysis": r.analysis,
                 "feasible": bool(r.feasible),
+                "reason": str(r.reason),
+                "within_limits": bool(r.within_limits),
                 "L0": floats(r.L0),
                 "H": floats(r.H),
                 "V": floats(r.V),
@@ -172,6 +183,42 @@ def run(args: argparse.Namespace) -> int:
     return 0 if feasible else 1
 
 
+def _reasons(results: dict[str, Any]) -> str:
+    """Why the models without an answer have none, models of the same reason together."""
+    groups: dict[str, list[str]] = {}
+    for name, r in results.items():
+        if not bool(r.feasible):
+            groups.setdefault(str(r.reason) or "no valid answer", []).append(name)
+    return "; ".join(f"{', '.join(names)}: {why}" for why, names in groups.items())
+
+
+def _limits_note(robot: Any, valid: dict[str, Any], bounds: str) -> str:
+    """A warning when an end tension of a feasible model passes the robot's limits ("" if
+    none): the worst cable of each such model, models of the same finding together."""
+    groups: dict[str, list[str]] = {}
+    for name, r in valid.items():
+        if bool(r.within_limits):
+            continue
+        ends = (np.asarray(r.tension_A), np.asarray(r.tension_B))
+        excess = np.stack(
+            [*(t - robot.tension_max for t in ends), *(robot.tension_min - t for t in ends)]
+        )
+        k, i = np.unravel_index(int(np.argmax(excess)), excess.shape)
+        limit = (
+            f"above tension_max = {robot.tension_max[i]:g} N"
+            if k < 2
+            else f"below tension_min = {robot.tension_min[i]:g} N"
+        )
+        end = ("tension_A", "tension_B")[k % 2]
+        finding = f"{end} of {robot.cable_names[i]} is {ends[k % 2][i]:.5g} N, {limit}"
+        groups.setdefault(finding, []).append(name)
+    if not groups:
+        return ""
+    why = "--bounds H bounds H (eq. 24)" if bounds == "H" else "--bounds tension_B bounds B's"
+    listed = "; ".join(f"{finding} ({', '.join(names)})" for finding, names in groups.items())
+    return f"an end tension passes the tension limits at this feasible pose ({why}): {listed}"
+
+
 def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) -> None:
     from rich.markup import escape
 
@@ -182,7 +229,9 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
         f"analysis {summary['analysis']}, method {summary['method']}"
     )
     if not summary["feasible"]:
-        out.print(f"[bold red]infeasible[/bold red]: {escape(summary['reason'])}")
+        out.print(f"[bold red]no valid answer[/bold red] for {escape(summary['reason'])}")
+    results = {name: r for name, r in results.items() if bool(r.feasible)}
+    if not results:
         return
     names = list(results)
     ref = "elastic-catenary" if "elastic-catenary" in results else names[0]
@@ -201,6 +250,10 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
         lengths.add_row(escape(cable), f"{base[i]:.6f}", *diffs)
     lengths.add_row("nu_max", *(f"{float(results[n].nu_max):.4g}" for n in [ref, *others]))
     lengths.add_row("eta_max", *(f"{float(results[n].eta_max):.4g}" for n in [ref, *others]))
+    lengths.add_row(
+        "within limits",
+        *("yes" if bool(results[n].within_limits) else "[red]no[/red]" for n in [ref, *others]),
+    )
     out.print(lengths)
     # One force table per analysis, from its reference model (the elastic catenary, if shown).
     groups: dict[str, list[str]] = {}
@@ -212,9 +265,11 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
         forces = table(escape(f"{name} forces [N] (H from the {analysis} analysis)"))
         for col in ("cable", "H", "V", "tension_B", "tension_A"):
             forces.add_column(col, justify="left" if col == "cable" else "right")
+        inside = robot.within_limits(r.tension_A, r.tension_B)
         for i, cable in enumerate(robot.cable_names):
+            flag = "" if inside[i] else " [yellow](outside limits)[/yellow]"
             forces.add_row(
-                escape(cable),
+                escape(cable) + flag,
                 *(f"{getattr(r, q)[i]:.3f}" for q in ("H", "V", "tension_B", "tension_A")),
             )
         out.print(forces)

@@ -33,6 +33,7 @@ from cablesag._validation import (
     check_choice,
     require_positive,
     require_shape,
+    total_mass,
 )
 from cablesag.cables.elastic_catenary import _forward_kernel
 
@@ -865,11 +866,11 @@ def forward_statics(
     batch = L0_arr.shape[:-1]
     m = L0_arr.shape[-1]
     n = int(np.prod(batch, dtype=np.int64))
-    if not (isinstance(tol, int | float) and np.isfinite(tol) and tol > 0):
+    if as_float_array("tol", tol).ndim != 0 or not tol > 0:
         raise ValueError(f"tol must be a finite number > 0 [-], got {tol!r}")
     if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
         raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
-    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    mass_flat = _batch_scalars("mass", total_mass(robot, mass), batch, "kg")
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )
@@ -972,8 +973,6 @@ def _result(
     stable = finite & (np.linalg.eigvalsh(scaled)[:, 0] > -1e-9)
     tA, tB = state.tension_A, state.tension_B
     EA = np.asarray(robot.EA, dtype=float)
-    tmin = np.asarray(robot.tension_min, dtype=float)
-    tmax = np.asarray(robot.tension_max, dtype=float)
     names = np.array(REASONS)
 
     def shape(a: NDArray[Any], *tail: int) -> NDArray[Any]:
@@ -999,7 +998,7 @@ def _result(
         tension_A=shape(tA, m),
         tension_B=shape(tB, m),
         strain=shape(np.maximum(tA, tB) / EA, m),
-        within_limits=shape((np.minimum(tA, tB) >= tmin) & (np.maximum(tA, tB) <= tmax), m),
+        within_limits=shape(robot.within_limits(tA, tB), m),
         stiffness=shape(K, 6, 6),
         stable=shape(stable),
         L0=shape(eqs.L0, m),
@@ -1081,7 +1080,7 @@ def platform_stiffness(
         ],
         axis=-1,
     )
-    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    mass_flat = _batch_scalars("mass", total_mass(robot, mass), batch, "kg")
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )

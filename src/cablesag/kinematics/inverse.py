@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import cables
-from cablesag._validation import FloatArray, check_choice
+from cablesag._validation import FloatArray, as_float_array, check_choice
 from cablesag.cables import hefty as _hefty
 from cablesag.statics import analysis as _analysis
 from cablesag.statics.analysis import StaticsResult
@@ -102,6 +102,11 @@ class InverseKinematicsResult:
         The static analysis found forces within the bounds, and the model's inverse converged.
     reason : ndarray of str, shape (...)
         Empty where feasible, else why not.
+    within_limits : ndarray of bool, shape (...)
+        Both end tensions of every cable, ``tension_A`` and ``tension_B`` of this model, lie
+        within the robot's ``[tension_min, tension_max]`` (`Robot.within_limits`); False
+        where infeasible.  With ``bounds="H"`` (eq. 24, the default) the limits bound ``H``,
+        so a feasible pose may still have an end tension above ``tension_max``.
     statics : StaticsResult
         The static analysis that fed this model (its bounds, residual, pose and geometry).
     """
@@ -119,6 +124,7 @@ class InverseKinematicsResult:
     eta_max: FloatArray
     feasible: np.ndarray
     reason: np.ndarray
+    within_limits: np.ndarray
     statics: StaticsResult
 
 
@@ -298,6 +304,7 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
         eta_max=eta.max(axis=1).reshape(shape),
         feasible=feasible,
         reason=reason,
+        within_limits=feed.robot.within_limits(tA, tB).all(axis=-1).reshape(shape),
         statics=statics,
     )
 
@@ -330,10 +337,10 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
 
 
 def _threshold(name: str, value: float) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}") from exc
+    arr = as_float_array(name, value, finite=False)
+    if arr.ndim != 0:
+        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
+    out = float(arr)
     if not out >= 0:
         raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
     return out
@@ -378,7 +385,11 @@ def inverse_kinematics(
         Wrench applied to the platform besides gravity: force [N] and moment about the
         platform origin [N m], world frame.
     bounds : {"H", "tension_B"}
-        Quantity bounded by the tension limits in the simplified and exact analyses.
+        Quantity bounded by the tension limits in the simplified and exact analyses: ``"H"``
+        (eq. 24, the paper's choice, kept for its studies) bounds the horizontal component,
+        so an end tension ``sqrt(H^2 + V^2)`` may pass ``tension_max`` at a feasible pose;
+        ``"tension_B"`` bounds the tension at B.  Either way ``within_limits`` says whether
+        both end tensions are within the limits.
     nu_warn : float
         Warn when nu_max passes this [-] (``math.inf``: never).
     eta_warn : float

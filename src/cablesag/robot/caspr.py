@@ -8,6 +8,7 @@ the platform (link 1). CASPR's cables are ideal, so the user gives EA and w.
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, cast
@@ -52,9 +53,29 @@ def _parse(path: Path) -> ET.Element:
     try:
         return ET.parse(path).getroot()
     except ET.ParseError as exc:
-        raise ValueError(f"{path.name}: not valid XML: {exc}") from exc
+        raise ValueError(f"{path.name}: not valid XML: {exc}{_encoding_hint(path)}") from exc
     except OSError as exc:
         raise ValueError(f"{path}: cannot read: {exc.strerror}") from exc
+
+
+def _encoding_hint(path: Path) -> str:
+    """Why a file that fails to parse may do so: bytes that are not UTF-8 in a UTF-8 file."""
+    try:
+        raw = path.read_bytes()
+    except OSError:  # pragma: no cover - it was just read
+        return ""
+    declared = re.match(rb"<\?xml[^>]*encoding=[\"']([A-Za-z0-9._-]+)", raw)
+    if declared is not None and declared.group(1).lower() not in (b"utf-8", b"utf8"):
+        return ""
+    try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        return (
+            f" (byte {raw[exc.start]:#04x} on line {line} is not UTF-8, the file's encoding: "
+            "save it as UTF-8)"
+        )
+    return ""
 
 
 def _text(source: str, elem: ET.Element | None, where: str) -> str:
@@ -157,7 +178,8 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
         raise ValueError(
             f"{src}: cable_set {wanted!r} not found; the file has {', '.join(map(repr, ids))}"
         )
-    names, anchors, attachments, fmin, fmax = [], [], [], [], []
+    names: list[str] = []
+    anchors, attachments, fmin, fmax = [], [], [], []
     for i, cable in enumerate(c for c in chosen[0] if c.tag.startswith("cable_")):
         name = cable.get("name", f"cable {i + 1}")
         where = f"cable_set {wanted!r}, cable {i} ({name!r})"
@@ -204,6 +226,11 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
                     1,
                     "N",
                 )[0]
+            )
+        if name in names:
+            raise ValueError(
+                f"{src}: {where}: cable names must be unique, but cable {names.index(name)} "
+                f"of the set is also named {name!r}"
             )
         names.append(name)
         anchors.append(by_link[0])

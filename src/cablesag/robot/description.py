@@ -13,13 +13,22 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from cablesag._validation import FloatArray
+from cablesag._validation import FloatArray, not_a_number
 
-__all__ = ["Robot", "RobotFieldError"]
+__all__ = ["LIMITS_RTOL", "MAX_CABLES", "Robot", "RobotFieldError"]
 
 _AXES = "xyz"
+
+#: Most cables a robot may have. The tension distribution works on m x m matrices per pose
+#: (its null-space basis and QR factors), so memory grows as m^2 and time faster; 1,000 cables
+#: is far beyond any cable robot built and still takes megabytes per pose.
+MAX_CABLES = 1000
+
+#: Relative slack of `Robot.within_limits`: a tension that passes a limit by rounding only
+#: (a distribution that put it on the bound) still counts as within it.
+LIMITS_RTOL = 1e-9
 
 
 class RobotFieldError(ValueError):
@@ -76,8 +85,11 @@ def _readonly(arr: NDArray[Any]) -> FloatArray:
 
 
 def _float_array(name: str, value: Any, unit: str) -> FloatArray:
-    if isinstance(value, str | bytes):
-        raise RobotFieldError(name, f"must be a real number or an array of them [{unit}]", value)
+    why = not_a_number(value)
+    if why is not None:
+        raise RobotFieldError(
+            name, f"must be a real number or an array of them [{unit}] ({why})", value
+        )
     try:
         return np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -102,7 +114,7 @@ class Robot:
     name : str
         Short name, e.g. ``"cogiro"``.
     anchors : array_like, shape (m, 3)
-        Cable exit points A_i in the world frame [m].
+        Cable exit points A_i in the world frame [m]; 1 <= m <= `MAX_CABLES`.
     attachments : array_like, shape (m, 3)
         Cable attachment points b_i in the platform frame [m]. Shared points are allowed.
     EA : array_like, shape (m,) or scalar
@@ -123,7 +135,7 @@ class Robot:
     dof : int
         Degrees of freedom of the platform (1 to 6); at least ``dof`` cables are needed.
     cable_names : tuple of str
-        One name per cable; default ``"cable 1"``, ``"cable 2"``, ...
+        One name per cable, each different; default ``"cable 1"``, ``"cable 2"``, ...
     bounds : array_like, shape (2, 3), optional
         Box of the workspace of the platform origin, rows lower and upper corner [m]; default
         the box of the exit points.
@@ -158,6 +170,13 @@ class Robot:
         if anchors.ndim != 2 or anchors.shape[1] != 3 or anchors.shape[0] == 0:
             raise RobotFieldError("anchors", "must have shape (m, 3) with m >= 1", anchors.shape)
         m = anchors.shape[0]
+        if m > MAX_CABLES:
+            raise RobotFieldError(
+                "anchors",
+                f"must hold at most MAX_CABLES = {MAX_CABLES} cables (the tension distribution "
+                "needs m x m matrices per pose)",
+                m,
+            )
         names = self._check_names(m)
         put(self, "cable_names", names)
 
@@ -279,9 +298,18 @@ class Robot:
         names = tuple(names)
         if len(names) != m:
             raise RobotFieldError("cable_names", f"must hold {m} names, one per cable", names)
+        seen: dict[str, int] = {}
         for i, n in enumerate(names):
             if not isinstance(n, str) or not n.strip():
                 raise RobotFieldError("cable_names", "must be a non-empty string", n, cable=i)
+            if n in seen:
+                raise RobotFieldError(
+                    "cable_names",
+                    f"must be unique, but cable {seen[n]} has the same name",
+                    n,
+                    cable=i,
+                )
+            seen[n] = i
         return names
 
     @staticmethod
@@ -303,6 +331,27 @@ class Robot:
     def m(self) -> int:
         """Number of cables."""
         return int(self.anchors.shape[0])
+
+    def within_limits(self, tension_A: ArrayLike, tension_B: ArrayLike) -> NDArray[np.bool_]:
+        """Whether both end tensions of each cable lie within its tension limits.
+
+        Parameters
+        ----------
+        tension_A, tension_B : array_like, shape (..., m)
+            Tensions at the exit point A and at the attachment point B [N].
+
+        Returns
+        -------
+        ndarray of bool, shape (..., m)
+            ``tension_min <= min(tension_A, tension_B)`` and ``max(tension_A, tension_B) <=
+            tension_max``, to `LIMITS_RTOL` of the limit (rounding); False where a tension
+            is NaN.
+        """
+        tA = np.asarray(tension_A, dtype=np.float64)
+        tB = np.asarray(tension_B, dtype=np.float64)
+        slack = LIMITS_RTOL * self.tension_max
+        low = np.minimum(tA, tB) >= self.tension_min - slack
+        return np.asarray(low & (np.maximum(tA, tB) <= self.tension_max + slack))
 
     def replace(self, **changes: Any) -> Robot:
         """Return a copy with some fields changed, validated again.

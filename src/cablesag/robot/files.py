@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from cablesag.robot.description import Robot, RobotFieldError
+from cablesag.robot.description import MAX_CABLES, Robot, RobotFieldError
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "read_robot", "robot_from_toml", "save_robot"]
 
@@ -41,6 +41,7 @@ _TOP_KEYS = {
 _PLATFORM_KEYS = {"mass", "com", "inertia"}
 _WORKSPACE_KEYS = {"lower", "upper"}
 _CABLE_KEYS = {"name", "anchor", "attachment", *_PER_CABLE}
+_CABLE_TABLE = re.compile(r"^[ \t]*\[\[[ \t]*cables[ \t]*\]\]", re.MULTILINE)
 
 
 class _FileError(ValueError):
@@ -304,9 +305,24 @@ def read_robot(path: str | Path, *, source: str | None = None) -> Robot:
     path = Path(path)
     label = source or str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except OSError as exc:
         raise ValueError(f"{label}: cannot read the robot file: {exc.strerror}") from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ValueError(
+            f"{label}: a robot file must be UTF-8 text, but byte {raw[exc.start]:#04x} on line "
+            f"{line} is not UTF-8 (save the file as UTF-8)"
+        ) from None
+    # Counted before parsing, which takes a minute for a million cables.
+    tables = len(_CABLE_TABLE.findall(text))
+    if tables > MAX_CABLES:
+        raise ValueError(
+            f"{label}: cables holds {tables} [[cables]] tables, more than MAX_CABLES = "
+            f"{MAX_CABLES} (the tension distribution needs m x m matrices per pose)"
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -41,8 +41,8 @@ from cablesag._validation import (
     FloatArray,
     as_float_array,
     check_choice,
-    require_positive,
     require_shape,
+    total_mass,
 )
 from cablesag.geometry import wrench_matrix
 from cablesag.statics import distribution
@@ -206,7 +206,7 @@ def _prepare(
     parts: dict[str, tuple[int, ...]] = {given: point.shape[:-1], "euler": angles.shape[:-1]}
     mass_arr = None
     if mass is not None:
-        mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
+        mass_arr = total_mass(robot, mass)
         parts["mass"] = mass_arr.shape
     applied_arr = None
     if applied is not None:
@@ -765,8 +765,10 @@ def tension_distribution(
         platform origin [N m], world frame.
     bounds : {"H", "tension_B"}
         Quantity bounded by the robot's tension limits in the simplified and exact analyses:
-        the horizontal component (eq. 24) or the tension at B.  The massless analysis bounds
-        the tension.
+        the horizontal component (eq. 24, the paper's choice: the end tensions are larger and
+        may pass ``tension_max`` at a feasible pose) or the tension at B (the tension at A may
+        still pass it); ``Robot.within_limits(r.tension_A, r.tension_B)`` checks both ends.
+        The massless analysis bounds the tension.
 
     Returns
     -------

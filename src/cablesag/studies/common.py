@@ -26,7 +26,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag._validation import FloatArray, as_float_array, require_positive, require_shape
+from cablesag._validation import (
+    FloatArray,
+    as_float_array,
+    require_positive,
+    require_shape,
+    total_mass,
+)
 
 __all__ = [
     "COGIRO_BOX",
@@ -162,7 +168,7 @@ def evaluate(
     c = as_float_array("com", com, unit="m")
     require_shape("com", c, (3,), what="x, y, z of the centre of mass")
     c = c.reshape(-1, 3)
-    m_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
+    m_arr = total_mass(robot, mass)
     unknown = [name for name in models if name not in MODELS]
     if unknown:
         raise ValueError(f"models must be among {', '.join(map(repr, MODELS))}, got {unknown[0]!r}")

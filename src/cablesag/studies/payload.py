@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag._validation import as_float_array, require_positive, require_shape
+from cablesag._validation import as_float_array, require_shape, total_mass
 from cablesag.studies.common import (
     MODELS,
     ProgressCallback,
@@ -91,7 +91,7 @@ def run_payload_study(
     if masses is None:
         ms = default_masses(robot, quick=quick)
     else:
-        ms = require_positive("masses", as_float_array("masses", masses, unit="kg"), unit="kg")
+        ms = total_mass(robot, masses, name="masses")
         ms = np.atleast_1d(ms)
         if ms.ndim != 1:
             raise ValueError(f"masses must have shape (S,) [kg], got shape {ms.shape}")

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag._validation import as_float_array, require_shape
+from cablesag._validation import as_float_array, require_shape, total_mass
 from cablesag.studies.common import (
     MODELS,
     PAPER_MODELS,
@@ -88,7 +88,7 @@ def run_poses_study(
         p = as_float_array("poses", poses, unit="m")
         require_shape("poses", p, (3,))
         p = p.reshape(-1, 3)
-    m_tot = study_mass(robot, MASS) if mass is None else float(mass)
+    m_tot = study_mass(robot, MASS) if mass is None else float(total_mass(robot, mass))
     ev = evaluate(robot, p, mass=m_tot, euler=euler, models=models)
     if progress is not None:
         progress(p.shape[0], p.shape[0])

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from cablesag._validation import total_mass
 from cablesag.studies.common import (
     COGIRO_BOX,
     MODELS,
@@ -115,7 +116,7 @@ def run_trajectory_study(
     StudyTable
         Columns ``t`` [s], ``x``, ``y``, ``z`` [m] (commanded centre of mass), then the models'.
     """
-    m_tot = study_mass(robot, MASS) if mass is None else float(mass)
+    m_tot = study_mass(robot, MASS) if mass is None else float(total_mass(robot, mass))
     tr = default_trajectory(robot, quick=quick) if trajectory is None else trajectory
     n = tr.t.size
     evaluations = []

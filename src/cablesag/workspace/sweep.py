@@ -38,6 +38,7 @@ from cablesag._validation import (
     check_choice,
     require_positive,
     require_shape,
+    total_mass,
 )
 from cablesag.statics import distribution
 from cablesag.statics.analysis import X_B_MIN
@@ -343,10 +344,12 @@ def _requirements(
             f"the workspace sweeps handle 6 to 8 cables (up to 2 degrees of redundancy), "
             f"got a robot with {m} cables"
         )
-    mass_value = robot.mass if mass is None else _positive_or_none("mass", mass, "kg")
+    mass_value = total_mass(robot, mass)
+    if mass_value.ndim != 0:
+        raise ValueError(f"mass must be one number [kg], got shape {mass_value.shape}")
     return Requirements(
         euler=_orientations(euler),
-        mass=float(mass_value),  # type: ignore[arg-type]
+        mass=float(mass_value),
         wrenches=_wrench_vertices(wrench_box),
         nu_min=_positive_or_none("nu_min", nu_min),
         eta_max=_positive_or_none("eta_max", eta_max),
@@ -755,10 +758,9 @@ def validity_sweep(
     if nus.ndim != 1 or nus.size == 0:
         raise ValueError(f"nu_min must be a non-empty 1-D sequence, got shape {nus.shape}")
     require_positive("nu_min", nus)
-    masses = np.atleast_1d(as_float_array("mass", robot.mass if mass is None else mass, unit="kg"))
+    masses = np.atleast_1d(total_mass(robot, mass))
     if masses.ndim != 1 or masses.size == 0:
         raise ValueError(f"mass must be a non-empty 1-D sequence [kg], got shape {masses.shape}")
-    require_positive("mass", masses, unit="kg")
     cell, unit = _cell(grid)
     keys = ("massless", "simplified", *(f"valid#{k}" for k in range(nus.size)))
     counts = np.zeros((masses.size, len(keys)), dtype=np.int64)
