@@ -109,11 +109,28 @@ def as_float_array(
         raise ValueError(
             f"{name} must be a real number or an array of real numbers{_unit(unit)}, got {value!r}"
         ) from exc
-    if finite:
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            raise ValueError(f"{name} must be finite{_unit(unit)}, {_where(arr, bad)}")
+    if finite and not _all_finite(arr):
+        raise ValueError(f"{name} must be finite{_unit(unit)}, {_where(arr, ~np.isfinite(arr))}")
     return arr
+
+
+# Above this many elements the checks reduce the array (min, max) instead of building a mask
+# of its size: a batch is checked before its memory is (no temporary as large as the input).
+_STREAMED = 1 << 16
+
+
+def _all_finite(arr: FloatArray) -> bool:
+    if arr.size > _STREAMED:  # NaN propagates through min
+        return bool(np.isfinite(arr.min()) and np.isfinite(arr.max()))
+    return bool(np.isfinite(arr).all())
+
+
+def _all_at_least(arr: FloatArray, bound: float, *, strict: bool) -> bool:
+    """Every element > bound (strict) or >= bound; False for NaN."""
+    if arr.size > _STREAMED:
+        low = arr.min()
+        return bool(low > bound if strict else low >= bound)
+    return bool((arr > bound).all() if strict else (arr >= bound).all())
 
 
 def _shown(value: Any) -> str:
@@ -123,17 +140,15 @@ def _shown(value: Any) -> str:
 
 def require_positive(name: str, arr: FloatArray, *, unit: str = "") -> FloatArray:
     """Refuse elements that are not strictly positive."""
-    bad = ~(arr > 0)
-    if bad.any():
-        raise ValueError(f"{name} must be > 0{_unit(unit)}, {_where(arr, bad)}")
+    if not _all_at_least(arr, 0.0, strict=True):
+        raise ValueError(f"{name} must be > 0{_unit(unit)}, {_where(arr, ~(arr > 0))}")
     return arr
 
 
 def require_nonnegative(name: str, arr: FloatArray, *, unit: str = "") -> FloatArray:
     """Refuse negative elements."""
-    bad = ~(arr >= 0)
-    if bad.any():
-        raise ValueError(f"{name} must be >= 0{_unit(unit)}, {_where(arr, bad)}")
+    if not _all_at_least(arr, 0.0, strict=False):
+        raise ValueError(f"{name} must be >= 0{_unit(unit)}, {_where(arr, ~(arr >= 0))}")
     return arr
 
 
@@ -185,8 +200,8 @@ def total_mass(robot: Any, mass: ArrayLike | None, *, name: str = "mass") -> Flo
     if mass is None:
         return np.asarray(float(robot.mass))
     arr = as_float_array(name, mass, unit="kg")
-    bad = ~(arr >= robot.mass)
-    if bad.any():
+    if not _all_at_least(arr, robot.mass, strict=False):
+        bad = ~(arr >= robot.mass)
         raise ValueError(
             f"{name} is the total moving mass (platform and payload) [kg] and must be >= the "
             f"platform's own mass {robot.mass:g} kg of robot {robot.name!r}, {_where(arr, bad)}"

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
+from cablesag._sizes import check_forward
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -544,6 +545,7 @@ def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
             f"L0 must have shape (..., {m}): one unstrained length per cable of robot "
             f"{robot.name!r}, got shape {arr.shape}"
         )
+    check_forward(arr.size // m, m)
     return require_positive("L0", arr, unit="m")
 
 
@@ -1072,6 +1074,7 @@ def platform_stiffness(
         ) from exc
     m = L0_arr.shape[-1]
     n = int(np.prod(batch, dtype=np.int64))
+    check_forward(n, m)
     L0_flat = np.broadcast_to(L0_arr, (*batch, m)).reshape(n, m)
     q = np.concatenate(
         [

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import cables, geometry
+from cablesag._sizes import check_poses
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -220,6 +221,7 @@ def _prepare(
         listed = ", ".join(f"{k} batch {v}" for k, v in parts.items())
         raise ValueError(f"pose inputs do not broadcast together: {listed}") from exc
     n = math.prod(shape)
+    check_poses(n, robot.m)  # before the geometry allocates anything of the batch's size
     point = _flatten(point, shape, n, (3,), keep_single=False)
     # A single orientation stays single: the geometry then rotates the attachments once.
     angles = _flatten(angles, shape, n, (3,))

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cablesag._sizes import check_distribution
 from cablesag._validation import FloatArray, as_float_array, check_choice, require_shape
 
 __all__ = [
@@ -224,6 +225,7 @@ def _prepare(
             f"lower {lo.shape}, upper {up.shape}"
         ) from exc
     size = math.prod(batch)
+    check_distribution(size, m)  # before the batch is broadcast and its bases allocated
     Wb = np.broadcast_to(Wa, (*batch, n, m)).reshape(size, n, m)
     fb = np.broadcast_to(fa, (*batch, n)).reshape(size, n)
     lob = np.broadcast_to(lo[..., None] if lo.ndim == 0 else lo, (*batch, m)).reshape(size, m)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cablesag._sizes import check_grid_axes, check_grid_points
 from cablesag._validation import FloatArray, as_float_array, require_positive
 
 __all__ = ["Grid", "make_grid"]
@@ -93,6 +94,7 @@ class Grid:
                 f"chunk bounds must satisfy 0 <= start <= stop <= {self.size}, "
                 f"got start={start}, stop={stop}"
             )
+        check_grid_points(stop - start)
         i, j, k = np.unravel_index(np.arange(start, stop), self.shape)
         return np.stack([self.x[i], self.y[j], self.z[k]], axis=-1)
 
@@ -145,10 +147,14 @@ def make_grid(
     steps = require_positive(
         "step", np.broadcast_to(as_float_array("step", step, unit="m"), (3,)), unit="m"
     )
-    axes = []
-    for lo, hi, h in zip(box[0], box[1], steps, strict=True):
-        n = int(np.floor((hi - lo) / h + 1e-9)) + 1
-        axes.append(lo + h * np.arange(n))
-    if z is not None:
-        axes[2] = _axis("z", z)
+    counts = [
+        int(np.floor((hi - lo) / h + 1e-9)) + 1
+        for lo, hi, h in zip(box[0], box[1], steps, strict=True)
+    ]
+    heights = None if z is None else _axis("z", z)
+    if heights is not None:
+        counts[2] = heights.size
+    check_grid_axes(counts, steps.tolist())
+    axes = [lo + h * np.arange(n) for lo, h, n in zip(box[0][:2], steps[:2], counts, strict=False)]
+    axes.append(box[0, 2] + steps[2] * np.arange(counts[2]) if heights is None else heights)
     return Grid(*axes)

@@ -21,6 +21,7 @@ which suffices because the set of wrenches the cables can balance at a pose is c
 from __future__ import annotations
 
 import itertools
+import math
 import os
 from collections import deque
 from collections.abc import Mapping
@@ -32,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
+from cablesag._sizes import check_sweep
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -227,16 +229,32 @@ def _sweep(
     progress: ProgressLike,
     description: str,
     workers: int | None,
+    count: bool = False,
 ) -> dict[str, np.ndarray]:
-    """Run `evaluate_chunk` over every point, in process or on a Dask cluster."""
+    """Run `evaluate_chunk` over every point, in process or on a Dask cluster.
+
+    Returns the results per point or, with ``count``, only the number of points in each
+    region (0-d int arrays), so that a sweep that only counts holds no per-point array.
+    """
     total = source.size if isinstance(source, Grid) else source.shape[0]
     out: dict[str, np.ndarray] = {}
-    for key in req.keys:
-        out[key] = np.zeros(total, dtype=bool)
-        if req.margins:
-            out[f"{key}:margin"] = np.zeros(total)
+    if count:
+        out = {key: np.zeros((), dtype=np.int64) for key in req.keys}
+    else:
+        for key in req.keys:
+            out[key] = np.zeros(total, dtype=bool)
+            if req.margins:
+                out[f"{key}:margin"] = np.zeros(total)
     if total == 0:
         return out
+
+    def put(start: int, stop: int, part: dict[str, np.ndarray]) -> None:
+        for key, value in part.items():
+            if count:
+                out[key] += np.count_nonzero(value)
+            else:
+                out[key][start:stop] = value
+
     with progress_reporter(progress, total, description) as advance:
         if scheduler is not None:
             from cablesag.workspace import cluster
@@ -245,11 +263,11 @@ def _sweep(
             n_chunks = -(-total // CHUNK_SIZE)
             size = CHUNK_SIZE * max(1, min(TASK_CHUNKS, n_chunks // 16))
             for start, stop, part in cluster.map_ranges(robot, req, source, total, size, scheduler):
-                for key, value in part.items():
-                    out[key][start:stop] = value
+                put(start, stop, part)
                 advance(stop - start)
             return out
-        ranges = [(a, min(a + CHUNK_SIZE, total)) for a in range(0, total, CHUNK_SIZE)]
+        # lazily: a sweep that only counts may have more chunks than a list should hold
+        ranges = ((a, min(a + CHUNK_SIZE, total)) for a in range(0, total, CHUNK_SIZE))
 
         def run(bounds: tuple[int, int]) -> dict[str, np.ndarray]:
             a, b = bounds
@@ -257,11 +275,10 @@ def _sweep(
             return evaluate_chunk(robot, req, com)
 
         def store(bounds: tuple[int, int], part: dict[str, np.ndarray]) -> None:
-            for key, value in part.items():
-                out[key][bounds[0] : bounds[1]] = value
+            put(bounds[0], bounds[1], part)
             advance(bounds[1] - bounds[0])
 
-        n_workers = _workers(workers, len(ranges))
+        n_workers = _workers(workers, -(-total // CHUNK_SIZE))
         if n_workers == 1:
             for bounds in ranges:
                 store(bounds, run(bounds))
@@ -446,6 +463,7 @@ def wrench_feasible(
         keys=(key,),
         margins=False,
     )
+    check_sweep(math.prod(pts.shape[:-1]), len(req.keys), req.margins)
     flat = np.ascontiguousarray(pts.reshape(-1, 3))
     out = _sweep(
         robot,
@@ -614,6 +632,7 @@ def compute_workspace(
         margins=margins,
     )
     if isinstance(where, Grid):
+        check_sweep(where.size, len(req.keys), req.margins, where.shape)
         source: Grid | FloatArray = where
         points = None
     else:
@@ -622,6 +641,7 @@ def compute_workspace(
             raise ValueError(
                 f"where must be a Grid or points of shape (N, 3), got shape {pts.shape}"
             )
+        check_sweep(pts.shape[0], len(req.keys), req.margins)
         source = points = np.ascontiguousarray(pts)
     out = _sweep(
         robot,
@@ -785,8 +805,9 @@ def validity_sweep(
                 progress=advance,
                 description="",
                 workers=workers,
+                count=True,
             )
-            counts[i] = [int(out[k].sum()) for k in keys]
+            counts[i] = [int(out[k]) for k in keys]
     return ValiditySweep(
         robot_name=getattr(robot, "name", ""),
         masses=masses,

@@ -1,0 +1,148 @@
+"""How much memory a request will take, estimated before any of it is allocated.
+
+Each estimate bounds from above the peak memory that the request was measured to take (with
+``tracemalloc``, which sees numpy's allocations; ``tests/test_sizes.py`` keeps every estimate
+between that peak and three times it), so that a request which cannot fit is refused at once
+with its size and what to change, instead of a ``MemoryError`` minutes later. What fits runs
+as before: the static analyses work in blocks of poses and the workspace sweeps in chunks of
+points, so their memory is that of their results.
+
+``check_*`` refuse with a ``ValueError`` (`cablesag._validation.check_memory`) when the
+estimate exceeds the memory available or ``$CABLESAG_MEMORY_LIMIT``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from cablesag._validation import available_memory, check_memory, format_bytes
+
+__all__ = [
+    "check_distribution",
+    "check_forward",
+    "check_grid_axes",
+    "check_grid_points",
+    "check_poses",
+    "check_sweep",
+    "distribution_bytes",
+    "forward_bytes",
+    "pose_bytes",
+    "sweep_bytes",
+]
+
+# Per pose of m cables [bytes]: a m^2 + b m + c. The static analyses hold one tension
+# distribution (null-space basis and QR factors, m^2 each) per analysis, two when the massless
+# and simplified ones run together (inverse kinematics of every model), plus the geometry and
+# each model's lengths and forces (per cable).
+_POSE = (70, 900, 5000)
+_DISTRIBUTION = (36, 150, 2500)
+_FORWARD = (0, 1200, 2000)
+# A workspace sweep keeps per point a mask (1 byte) and a margin (8 bytes) of each region;
+# its chunks in flight take a few tens of MB whatever the grid.
+_SWEEP_FIXED = 64 * 1024**2
+# A grid's points built at once: flat indices, three unravelled indices, three coordinates.
+_GRID_POINT = 80
+
+
+def _quadratic(coefficients: tuple[int, int, int], m: int) -> int:
+    a, b, c = coefficients
+    return a * m * m + b * m + c
+
+
+def _most(per_item: float, fixed: float = 0.0) -> int:
+    """How many items of ``per_item`` bytes fit beside ``fixed`` in the memory available."""
+    budget = available_memory()
+    if budget is None:
+        return 0
+    return max(int((budget - fixed) // per_item), 0)
+
+
+def pose_bytes(n: int, m: int) -> int:
+    """Memory of a static analysis or inverse kinematics of ``n`` poses of ``m`` cables
+    [bytes], the worst case (every model, massless and simplified analyses together)."""
+    return n * _quadratic(_POSE, m)
+
+
+def check_poses(n: int, m: int) -> None:
+    """Refuse a batch of poses whose analysis would not fit in memory."""
+    per = _quadratic(_POSE, m)
+    check_memory(
+        f"a batch of {n:,} poses of a {m}-cable robot (about {format_bytes(per)} each)",
+        n * per,
+        f"split it into batches of at most {_most(per):,} poses",
+    )
+
+
+def distribution_bytes(n: int, m: int) -> int:
+    """Memory of a tension distribution of ``n`` poses of ``m`` cables [bytes]."""
+    return n * _quadratic(_DISTRIBUTION, m)
+
+
+def check_distribution(n: int, m: int) -> None:
+    """Refuse a tension distribution that would not fit (its null-space bases are m x (m - n)
+    per pose)."""
+    per = _quadratic(_DISTRIBUTION, m)
+    check_memory(
+        f"a tension distribution of {n:,} poses of {m} cables (about {format_bytes(per)} "
+        "each: the null-space basis and QR factors are m x m per pose)",
+        n * per,
+        f"distribute at most {_most(per):,} poses per call",
+    )
+
+
+def forward_bytes(n: int, m: int) -> int:
+    """Memory of forward statics of ``n`` sets of ``m`` lengths [bytes]."""
+    return n * _quadratic(_FORWARD, m)
+
+
+def check_forward(n: int, m: int) -> None:
+    """Refuse a forward statics batch that would not fit in memory."""
+    per = _quadratic(_FORWARD, m)
+    check_memory(
+        f"forward statics of {n:,} sets of {m} lengths (about {format_bytes(per)} each)",
+        n * per,
+        f"split them into batches of at most {_most(per):,}",
+    )
+
+
+def _per_point(regions: int, margins: bool, grid: bool) -> int:
+    # explicit points are copied into one contiguous (N, 3) array
+    return regions * (9 if margins else 1) + (0 if grid else 24)
+
+
+def sweep_bytes(points: int, regions: int, margins: bool, *, grid: bool = True) -> int:
+    """Memory of a workspace sweep of ``points`` points (of a `Grid`, or explicit) and
+    ``regions`` results [bytes]."""
+    return points * _per_point(regions, margins, grid) + _SWEEP_FIXED
+
+
+def check_sweep(points: int, regions: int, margins: bool, shape: Sequence[int] = ()) -> None:
+    """Refuse a workspace sweep whose results would not fit in memory (``shape``: that of
+    its grid, empty for explicit points)."""
+    per = _per_point(regions, margins, bool(shape))
+    grid = f" (a grid of {' x '.join(str(n) for n in shape)})" if shape else ""
+    check_memory(
+        f"a workspace sweep of {points:,} points{grid}",
+        points * per + _SWEEP_FIXED,
+        f"use a coarser step, a smaller box or fewer heights (at most {_most(per, _SWEEP_FIXED):,} "
+        "points fit)",
+    )
+
+
+def check_grid_axes(counts: Sequence[int], steps: Sequence[float]) -> None:
+    """Refuse grid axes whose coordinates alone would not fit in memory."""
+    check_memory(
+        f"grid axes of {' x '.join(f'{n:,}' for n in counts)} coordinates (steps "
+        f"{', '.join(f'{h:g}' for h in steps)} m)",
+        8 * sum(counts),
+        "use a coarser step",
+    )
+
+
+def check_grid_points(points: int) -> None:
+    """Refuse building ``points`` grid points at once when they would not fit in memory."""
+    check_memory(
+        f"the coordinates of {points:,} grid points",
+        points * _GRID_POINT,
+        "take them a chunk at a time (Grid.chunk) or use a coarser grid",
+    )
