@@ -18,9 +18,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
+    from collections.abc import Iterable
+    from pathlib import Path
+
     from rich.console import Console
     from rich.table import Table
 
+    from cablesag.output import RunFolder
     from cablesag.robot import Robot
 
 DEFAULT_ROBOT = "cogiro"
@@ -197,6 +201,32 @@ def add_json_argument(
 ) -> None:
     """Add ``--json``."""
     parser.add_argument("--json", action="store_true", help=help)
+
+
+def run_folder(args: argparse.Namespace, path: Path, *, may_write: Iterable[str]) -> RunFolder:
+    """The output folder of a command (``cablesag.output.RunFolder``): its manifest records the
+    command line and the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (with ``argv``, the command line, set by ``cablesag.cli.main``).
+    path : Path
+        The folder (``--out``).
+    may_write : iterable of str
+        Names of the files the command can write.
+    """
+    import shlex
+
+    from cablesag.output import RunFolder
+
+    options = {k: v for k, v in vars(args).items() if k not in ("func", "argv")}
+    return RunFolder(
+        path,
+        command=shlex.join(["cablesag", *getattr(args, "argv", [])]),
+        inputs=jsonable({k: str(v) if hasattr(v, "__fspath__") else v for k, v in options.items()}),
+        may_write=may_write,
+    )
 
 
 def jsonable(value: Any) -> Any:

@@ -33,16 +33,32 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
     if not hasattr(args, "func"):
         parser.print_help()
         return 0
+    args.argv = argv  # the command line, for the manifests of the output folders
     try:
         return int(args.func(args))
     except ValueError as exc:
         # Bad input: the message names the argument, the value and what is allowed.
-        print(f"cablesag: error: {exc}", file=sys.stderr)
+        _say(f"error: {exc}", exc)
         return 2
+    except KeyboardInterrupt as exc:
+        _say("interrupted", exc)
+        return 130
+    except OSError as exc:
+        # The machine, not the input: a full disk, a closed pipe, a lost connection.
+        _say(f"error: {exc}", exc)
+        return 1
+
+
+def _say(text: str, exc: BaseException) -> None:
+    """One line on standard error, with the notes the exception gathered (the output folder
+    left incomplete)."""
+    parts = [text, *getattr(exc, "__notes__", ())]
+    print("cablesag: " + "; ".join(" ".join(p.split()) for p in parts), file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from cablesag.cli._common import HelpFormatter, add_robot_arguments, epilog, robot_from_args
+from cablesag.cli._common import (
+    HelpFormatter,
+    add_robot_arguments,
+    epilog,
+    robot_from_args,
+    run_folder,
+)
 
 
 def register(subparsers: Any) -> None:
@@ -25,7 +31,14 @@ def register(subparsers: Any) -> None:
             "report.md, which sets what the paper claims beside what the numbers show."
         ),
         epilog=epilog(
-            "Exit status: 0 on success, 2 on bad input.",
+            "Every file is written under a temporary name and renamed when complete; "
+            "manifest.json, written first and completed last, lists the command, its inputs "
+            'and every file with its size and SHA-256, and says "complete": true only '
+            "when the run finished. A rerun into the folder first marks the manifest "
+            "incomplete and removes the earlier run's files.",
+            "Exit status: 0 on success, 1 if writing failed (a full disk), 2 on bad input "
+            "(including an --out that is a file or cannot be written), 130 when interrupted "
+            "(Ctrl-C: the manifest then says the run is incomplete).",
             examples=(
                 "cablesag reproduce --out results",
                 "cablesag reproduce --robot fast --quick --no-workspace",
@@ -51,7 +64,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the studies for parsed arguments; returns the exit status."""
-    from cablesag.studies.reproduce import reproduce
+    from cablesag.studies.reproduce import OUTPUTS, reproduce
 
     robot = robot_from_args(args)
     start = time.perf_counter()
@@ -60,28 +73,31 @@ def run(args: argparse.Namespace) -> int:
         "plots": not args.no_plots,
         "workspace": not args.no_workspace,
     }
-    if args.no_progress:
-        result = reproduce(robot, args.out, **kwargs)
-    else:
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-        )
+    with run_folder(args, args.out, may_write=OUTPUTS) as folder:
+        if args.no_progress:
+            result = reproduce(robot, folder, **kwargs)
+        else:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+            )
 
-        with Progress(
-            TextColumn("{task.description:<24}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            transient=False,
-        ) as bar:
-            result = reproduce(robot, args.out, progress=bar, **kwargs)
+            with Progress(
+                TextColumn("{task.description:<24}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                transient=False,
+            ) as bar:
+                result = reproduce(robot, folder, progress=bar, **kwargs)
     elapsed = time.perf_counter() - start
     failures = sum(len(t.failures) for t in result.tables.values())
-    print(f"{robot.name}: {len(result.files)} files in {args.out} ({elapsed:.1f} s)")
+    print(
+        f"{robot.name}: {len(folder.files)} files and manifest.json in {args.out} ({elapsed:.1f} s)"
+    )
     for name, table in result.tables.items():
         print(f"  {name}.csv: {len(table)} rows, {len(table.models)} models")
     if failures:

@@ -33,7 +33,9 @@ def register(subparsers: Any) -> None:
             "cables)."
         ),
         epilog=epilog(
-            "Exit status: 0 on success, 2 on bad input.",
+            "The figure is written under a temporary name and renamed when complete.",
+            "Exit status: 0 on success, 1 if writing failed, 2 on bad input (including a "
+            "--plot path that is a folder or cannot be written).",
             examples=(
                 "cablesag show fast",
                 "cablesag show cogiro --com 0.5 0 2 --euler 0 0 10 --degrees --plot cogiro.png",
@@ -66,8 +68,12 @@ def run(args: argparse.Namespace) -> int:
 
     from cablesag import geometry
 
-    if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"--plot must end in .png, .svg or .pdf, got {args.plot!r}")
+    if args.plot is not None:
+        from cablesag.output import check_output_file
+
+        if Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
+            raise ValueError(f"--plot must end in .png, .svg or .pdf, got {args.plot!r}")
+        check_output_file(args.plot, what="--plot file")
     robot = robot_from_args(args)
     position, euler = pose_from_args(args, robot)
 

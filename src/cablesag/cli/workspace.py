@@ -19,7 +19,20 @@ from cablesag.cli._common import (
     euler_from_args,
     print_json,
     robot_from_args,
+    run_folder,
 )
+
+#: Every file the command may write into --out.
+OUTPUTS = (
+    "workspace.npz",
+    "workspace.csv",
+    "workspace_slices.png",
+    "workspace_3d.png",
+    "summary.json",
+    "summary.md",
+)
+# Rows of the CSV formatted at once (the grid's points are built chunk by chunk).
+_CSV_ROWS = 65536
 
 _EPILOG = epilog(
     "Regions: massless WFW (massless cables, bounds on tensions), simplified WFW (eq. 23, "
@@ -27,8 +40,13 @@ _EPILOG = epilog(
     "--eta-max the larger end tension below eta_max EA). Positions are those of the "
     "platform's centre of mass.",
     "Outputs in --out: workspace.npz or workspace.csv (the grid with masks and margins), "
-    "workspace_slices.png, workspace_3d.png, summary.json and summary.md.",
-    "Exit status: 0 on success, 2 on bad input.",
+    "workspace_slices.png, workspace_3d.png, summary.json and summary.md, each written under "
+    "a temporary name and renamed when complete, and manifest.json (the command, its inputs, "
+    'every file with its size and SHA-256, "complete": true once all are written). A rerun '
+    "into the folder removes the earlier run's files before it writes.",
+    "Exit status: 0 on success, 1 if writing failed, 2 on bad input (including a grid too "
+    "large for the memory, or an --out that is a file or cannot be written), 130 when "
+    "interrupted.",
     examples=(
         "cablesag workspace --mass 210 --step 0.5 --out cogiro-210kg",
         "cablesag workspace --z 0.5 1 2 --step 0.2 --eta-max 0.004 --format csv",
@@ -161,12 +179,14 @@ def _grid(args: argparse.Namespace, robot: Any) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Sweep the workspace for parsed arguments; returns the exit status."""
+    from cablesag.output import check_folder
     from cablesag.workspace import compute_workspace
 
     robot = robot_from_args(args)
     grid = _grid(args, robot)
     euler = euler_from_args(args)
     box = None if args.wrench_box is None else np.reshape(args.wrench_box, (2, 6))
+    check_folder(args.out)  # before the sweep, which may take long
     result = compute_workspace(
         robot,
         grid,
@@ -179,29 +199,27 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         progress=not args.no_progress,
     )
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    files = [write_grid(result, out / f"workspace.{args.format}")]
-    if not args.no_plots:
-        from cablesag.plotting.workspace import plot_regions_3d, plot_slices
-
-        plot_slices(result, out / "workspace_slices.png", anchors=robot.anchors)
-        files.append(out / "workspace_slices.png")
-        if grid.z.size > 1:
-            plot_regions_3d(result, out / "workspace_3d.png", anchors=robot.anchors)
-            files.append(out / "workspace_3d.png")
     summary = result.summary()
     if args.z is not None:
         summary.pop("volume_m3", None)  # chosen slices: areas per height, not a volume
     summary["grid"] = {"shape": list(grid.shape), "bounds": _box(grid)}
-    (out / "summary.json").write_text(dumps_json(summary) + "\n")
-    (out / "summary.md").write_text(summary_markdown(summary))
-    files += [out / "summary.json", out / "summary.md"]
+    with run_folder(args, args.out, may_write=OUTPUTS) as out:
+        write_grid(result, out, f"workspace.{args.format}")
+        if not args.no_plots:
+            from cablesag.plotting.workspace import plot_regions_3d, plot_slices
+
+            with out.file("workspace_slices.png") as tmp:
+                plot_slices(result, tmp, anchors=robot.anchors)
+            if grid.z.size > 1:
+                with out.file("workspace_3d.png") as tmp:
+                    plot_regions_3d(result, tmp, anchors=robot.anchors)
+        out.write_text("summary.json", dumps_json(summary) + "\n")
+        out.write_text("summary.md", summary_markdown(summary))
     if args.json:
         print_json(summary)
     else:
         print(summary_markdown(summary), end="")
-        print("\nWrote " + ", ".join(str(f) for f in files))
+        print("\nWrote " + ", ".join(str(f) for f in out.files) + " and manifest.json")
     return 0
 
 
@@ -212,10 +230,11 @@ def _box(grid: Any) -> list[list[float]]:
     ]
 
 
-def write_grid(result: Any, path: Path) -> Path:
-    """Write the swept points with masks and margins as NPZ (axes and arrays) or CSV (rows)."""
+def write_grid(result: Any, out: Any, name: str) -> Path:
+    """Write the swept points with masks and margins into a run folder: NPZ (axes and arrays)
+    or CSV (one row per point, written a block of rows at a time)."""
     regions = ("massless", "simplified", "valid")
-    if path.suffix == ".npz":
+    if name.endswith(".npz"):
         arrays: dict[str, Any] = {
             "x": result.grid.x,
             "y": result.grid.y,
@@ -226,24 +245,24 @@ def write_grid(result: Any, path: Path) -> Path:
             arrays[r] = result.mask_grid(r)
             if result.margins:
                 arrays[f"margin_{r}"] = result.margins[r].reshape(result.grid.shape)
-        np.savez_compressed(path, **arrays)
-        return path
-    points = result.grid.points
-    cols = [points[:, 0], points[:, 1], points[:, 2]]
-    header = ["x", "y", "z"]
-    for r in regions:
-        cols.append(result.mask(r).astype(int))
-        header.append(r)
+        with out.file(name) as tmp:
+            np.savez_compressed(tmp, **arrays)
+        return Path(out.path / name)
+    header = ["x", "y", "z", *regions]
     fmt = ["%.6g"] * 3 + ["%d"] * 3
     if result.margins:
-        for r in regions:
-            cols.append(result.margins[r])
-            header.append(f"margin_{r}")
-            fmt.append("%.6g")
-    np.savetxt(
-        path, np.column_stack(cols), delimiter=",", header=",".join(header), comments="", fmt=fmt
-    )
-    return path
+        header += [f"margin_{r}" for r in regions]
+        fmt += ["%.6g"] * 3
+    with out.open(name, newline="") as fh:
+        fh.write(",".join(header) + "\n")
+        for start in range(0, result.size, _CSV_ROWS):
+            stop = min(start + _CSV_ROWS, result.size)
+            cols = [result.grid.chunk(start, stop).T]
+            cols += [result.mask(r)[start:stop].astype(int) for r in regions]
+            if result.margins:
+                cols += [result.margins[r][start:stop] for r in regions]
+            np.savetxt(fh, np.column_stack([*cols[0], *cols[1:]]), delimiter=",", fmt=fmt)
+    return Path(out.path / name)
 
 
 def summary_markdown(summary: dict[str, Any]) -> str:

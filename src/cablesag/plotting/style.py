@@ -91,7 +91,8 @@ def figure(*, figsize: tuple[float, float] = (8.0, 6.0), **kwargs: Any) -> Figur
 
 
 def save(fig: Figure, path: str | Path) -> Path:
-    """Write ``fig`` to ``path`` (PNG, SVG or PDF by suffix), creating the folder.
+    """Write ``fig`` to ``path`` (PNG, SVG or PDF by suffix), creating the folder; atomically
+    (a temporary file renamed into place, ``cablesag.output.atomic_path``).
 
     Parameters
     ----------
@@ -108,7 +109,8 @@ def save(fig: Figure, path: str | Path) -> Path:
     path = Path(path)
     if path.suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ValueError(f"path must end in .png, .svg or .pdf, got {str(path)!r}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with style():
-        fig.savefig(path)
+    from cablesag.output import atomic_path
+
+    with style(), atomic_path(path) as tmp:
+        fig.savefig(tmp)
     return path

@@ -388,7 +388,7 @@ def save_robot(robot: Robot, path: str | Path) -> Path:
     robot : Robot
         The robot.
     path : str or Path
-        The ``.toml`` file to write (overwritten).
+        The ``.toml`` file to write (replaced atomically: a temporary file renamed).
 
     Returns
     -------
@@ -405,5 +405,8 @@ def save_robot(robot: Robot, path: str | Path) -> Path:
         "# lengths [m], forces [N], EA [N], w [N/m], mass [kg], inertia [kg m^2], "
         "gravity [m/s^2]\n"
     )
-    path.write_text(header + tomli_w.dumps(doc, multiline_strings=True), encoding="utf-8")
+    from cablesag.output import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(header + tomli_w.dumps(doc, multiline_strings=True), encoding="utf-8")
     return path

@@ -21,7 +21,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -326,24 +326,32 @@ class StudyTable:
         return col[self.columns["model"] == model]
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the table as CSV, refusing any non-finite number."""
+        """Write the table as CSV (atomically: a temporary file renamed into place)."""
+        from cablesag.output import atomic_path
+
         path = Path(path)
+        self._check_finite()
+        with atomic_path(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
+            self.write_csv(fh)
+        return path
+
+    def write_csv(self, fh: IO[str]) -> None:
+        """Write the table as CSV to an open text file, refusing any non-finite number."""
+        self._check_finite()
         names = list(self.columns)
-        for name in names:
-            col = self.columns[name]
+        writer = csv.writer(fh)
+        writer.writerow(names)
+        for i in range(len(self)):
+            writer.writerow([_cell(self.columns[name][i]) for name in names])
+
+    def _check_finite(self) -> None:
+        for name, col in self.columns.items():
             if col.dtype.kind == "f" and not np.all(np.isfinite(col)):
                 bad = int(np.flatnonzero(~np.isfinite(col))[0])
                 raise ValueError(
                     f"column {name!r} of the {self.name} table must be finite, got "
                     f"{col[bad]!r} at row {bad}"
                 )
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(names)
-            for i in range(len(self)):
-                writer.writerow([_cell(self.columns[name][i]) for name in names])
-        return path
 
 
 def _cell(value: Any) -> str:

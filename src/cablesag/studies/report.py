@@ -18,7 +18,7 @@ from scipy.stats import spearmanr
 from cablesag.studies.common import MODELS, StudyTable
 from cablesag.studies.poses import pose_table
 
-__all__ = ["Finding", "findings", "write_report"]
+__all__ = ["Finding", "findings", "report_markdown", "write_report"]
 
 AGREES, PARTLY, DISAGREES = "agrees", "partly", "does not agree"
 
@@ -457,7 +457,7 @@ def _workspace_section(result: Any, out_dir: Path) -> str:
 
 
 def write_report(result: Any, robot: Any, path: str | Path, *, quick: bool = False) -> Path:
-    """Write ``report.md`` for the results of ``reproduce``.
+    """Write ``report.md`` for the results of ``reproduce`` (atomically).
 
     Parameters
     ----------
@@ -475,9 +475,18 @@ def write_report(result: Any, robot: Any, path: str | Path, *, quick: bool = Fal
     Path
         The file written.
     """
+    from cablesag.output import atomic_path
+
     path = Path(path)
+    text = report_markdown(result, robot, path.parent, quick=quick)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return path
+
+
+def report_markdown(result: Any, robot: Any, out_dir: Path, *, quick: bool = False) -> str:
+    """The text of ``report.md``; ``out_dir`` holds the run's figures it shows."""
     tables: dict[str, StudyTable] = result.tables
-    out_dir = path.parent
     when = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
     EA = np.unique(np.asarray(robot.EA))
     w = np.unique(np.asarray(robot.w))
@@ -523,8 +532,7 @@ def write_report(result: Any, robot: Any, path: str | Path, *, quick: bool = Fal
         text.append("## Notes\n")
         text.extend(f"- {n}" for n in notes)
         text.append("")
-    path.write_text("\n".join(text))
-    return path
+    return "\n".join(text)
 
 
 def _run_table(result: Any) -> str:

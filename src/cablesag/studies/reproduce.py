@@ -1,7 +1,10 @@
 """Run every study of the paper on one robot and write the tables, figures and report.
 
 ``reproduce(robot, out_dir)`` writes ``trajectory.csv``, ``payload.csv``, ``poses.csv``, their
-figures, the workspace study's outputs and ``report.md`` (see ``docs/studies.md``).
+figures, the workspace study's outputs and ``report.md`` (see ``docs/studies.md``), through a
+`cablesag.output.RunFolder`: each file atomically, and ``manifest.json`` complete only once
+every study is done. A study added here writes through the same run folder
+(``run.open``, ``run.file``, ``run.write_text``) and adds its file names to `OUTPUTS`.
 """
 
 from __future__ import annotations
@@ -14,12 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from cablesag.output import RunFolder, open_run
 from cablesag.studies.common import StudyTable
 from cablesag.studies.payload import run_payload_study
 from cablesag.studies.poses import pose_table, run_poses_study
 from cablesag.studies.trajectory import run_trajectory_study
 
-__all__ = ["ReproduceResult", "reproduce"]
+__all__ = ["OUTPUTS", "ReproduceResult", "reproduce"]
 
 _LABELS = {
     "trajectory": "trajectory (Fig. 3)",
@@ -61,10 +65,29 @@ class ReproduceResult:
 
 STUDIES = ("trajectory", "payload", "poses", "workspace", "figures", "report")
 
+#: Every file `reproduce` may write: a rerun into the folder of an earlier run without a
+#: manifest removes them first (with one, the manifest's list).
+OUTPUTS = (
+    "trajectory.csv",
+    "payload.csv",
+    "poses.csv",
+    "poses_table.md",
+    "workspace.csv",
+    "workspace_slices.png",
+    "workspace_3d.png",
+    "workspace_validity.png",
+    "workspace_summary.json",
+    "trajectory.png",
+    "payload.png",
+    "poses.png",
+    "robot_sag.png",
+    "report.md",
+)
+
 
 def reproduce(
     robot: Any,
-    out_dir: str | Path,
+    out_dir: str | Path | RunFolder,
     *,
     quick: bool = False,
     plots: bool = True,
@@ -77,8 +100,9 @@ def reproduce(
     ----------
     robot : Robot
         The robot (the built-in CoGiRo reproduces the paper).
-    out_dir : str or Path
-        Folder to write into (created if needed).
+    out_dir : str, Path or RunFolder
+        Folder to write into (created if needed; the files of an earlier run there are
+        replaced), or an open `cablesag.output.RunFolder` (the command line's).
     quick : bool
         Few samples per study, for tests (seconds instead of a minute).
     plots : bool
@@ -92,9 +116,45 @@ def reproduce(
     -------
     ReproduceResult
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    result = ReproduceResult(out_dir=out)
+    inputs = {
+        "robot": str(getattr(robot, "name", "?")),
+        "robot_sha256": _robot_digest(robot),
+        "quick": quick,
+        "plots": plots,
+        "workspace": workspace,
+    }
+    with open_run(
+        out_dir, command="cablesag.studies.reproduce", inputs=inputs, may_write=OUTPUTS
+    ) as run:
+        if isinstance(out_dir, RunFolder):
+            run.add_inputs(inputs)
+        result = ReproduceResult(out_dir=run.path)
+        _run(robot, run, result, quick=quick, plots=plots, workspace=workspace, progress=progress)
+        result.files = list(run.files)
+    return result
+
+
+def _robot_digest(robot: Any) -> str:
+    """SHA-256 of the robot's description, as its TOML file would hold it."""
+    import hashlib
+
+    import tomli_w
+
+    from cablesag.robot.files import robot_to_toml
+
+    return hashlib.sha256(tomli_w.dumps(robot_to_toml(robot)).encode()).hexdigest()
+
+
+def _run(
+    robot: Any,
+    run: RunFolder,
+    result: ReproduceResult,
+    *,
+    quick: bool,
+    plots: bool,
+    workspace: bool,
+    progress: Any,
+) -> None:
     tasks: dict[str, Any] = {}
 
     def tick(study: str) -> Callable[[int, int], None]:
@@ -115,13 +175,14 @@ def reproduce(
         ("payload", lambda: run_payload_study(robot, quick=quick, progress=tick("payload"))),
         ("poses", lambda: run_poses_study(robot, progress=tick("poses"))),
     ]
-    for name, run in runs:
+    for name, study in runs:
         start = time.perf_counter()
-        table = run()
+        table = study()
         result.tables[name] = table
-        result.files.append(table.to_csv(out / f"{name}.csv"))
+        with run.open(f"{name}.csv", newline="") as fh:
+            table.write_csv(fh)
         result.seconds[name] = time.perf_counter() - start
-    result.files.append(_write(out / "poses_table.md", pose_table(result.tables["poses"])))
+    run.write_text("poses_table.md", pose_table(result.tables["poses"]))
 
     if workspace:
         start = time.perf_counter()
@@ -132,11 +193,9 @@ def reproduce(
                 raise
             result.notes.append("the workspace study is not installed in this version")
         else:
-            before = set(out.iterdir())
             result.workspace = run_workspace_study(
-                robot, out, quick=quick, progress=tick("workspace")
+                robot, run, quick=quick, progress=tick("workspace")
             )
-            result.files.extend(sorted(set(out.iterdir()) - before))
             result.seconds["workspace"] = time.perf_counter() - start
 
     if plots:
@@ -148,50 +207,42 @@ def reproduce(
                 "no figures: matplotlib is not installed (pip install 'cablesag[plot]')"
             )
         else:
-            result.files.extend(_figures(robot, result, out, tick("figures")))
+            _figures(robot, result, run, tick("figures"))
             result.seconds["figures"] = time.perf_counter() - start
 
-    from cablesag.studies.report import write_report
+    from cablesag.studies.report import report_markdown
 
     start = time.perf_counter()
-    result.files.append(write_report(result, robot, out / "report.md", quick=quick))
+    text = report_markdown(result, robot, run.path, quick=quick)
+    run.write_text("report.md", text)
     result.seconds["report"] = time.perf_counter() - start
     tick("report")(1, 1)
-    return result
-
-
-def _write(path: Path, text: str) -> Path:
-    path.write_text(text)
-    return path
 
 
 def _figures(
-    robot: Any, result: ReproduceResult, out: Path, progress: Callable[[int, int], None]
-) -> list[Path]:
+    robot: Any, result: ReproduceResult, run: RunFolder, progress: Callable[[int, int], None]
+) -> None:
     from cablesag.plotting import studies as plots
 
     progress(0, 5)
-    files: list[Path] = []
     drawers = {
-        "trajectory": lambda t: plots.plot_trajectory_study(t, out / "trajectory.png"),
-        "payload": lambda t: plots.plot_payload_study(t, out / "payload.png"),
-        "poses": lambda t: plots.plot_poses_study(t, out / "poses.png", anchors=robot.anchors),
+        "trajectory": plots.plot_trajectory_study,
+        "payload": plots.plot_payload_study,
+        "poses": lambda t, path: plots.plot_poses_study(t, path, anchors=robot.anchors),
     }
     for k, (name, draw) in enumerate(drawers.items(), start=1):
         table = result.tables[name]
         if len(table):
-            files.append(draw(table))
+            with run.file(f"{name}.png") as tmp:
+                draw(table, tmp)
         else:
             result.notes.append(f"no {name} figure: no sample of the {name} study was feasible")
         progress(k, 5)
-    sag = _sag_figure(robot, result, out)
-    if sag is not None:
-        files.append(sag)
+    _sag_figure(robot, result, run)
     progress(5, 5)
-    return files
 
 
-def _sag_figure(robot: Any, result: ReproduceResult, out: Path) -> Path | None:
+def _sag_figure(robot: Any, result: ReproduceResult, run: RunFolder) -> None:
     """The robot at the feasible trajectory sample nearest to waypoint W1, cables sagging."""
     from cablesag.plotting import studies as plots
     from cablesag.studies.common import sagging_pose
@@ -199,7 +250,7 @@ def _sag_figure(robot: Any, result: ReproduceResult, out: Path) -> Path | None:
     table = result.tables["trajectory"]
     if not len(table):
         result.notes.append("no robot figure: no trajectory sample was feasible")
-        return None
+        return
     ref = table.models[0]
     path = np.column_stack([table.column(c, ref) for c in ("x", "y", "z")])
     target = np.asarray(table.settings["waypoints"])[1]
@@ -211,20 +262,21 @@ def _sag_figure(robot: Any, result: ReproduceResult, out: Path) -> Path | None:
     scale = float(max(1, round(0.08 * size / max(true.max_sag, 1e-12))))
     view = sagging_pose(robot, pick, mass=mass, sag_scale=scale)
     where = "waypoint W1" if np.allclose(pick, target) else "sample nearest to waypoint W1"
-    return plots.plot_sagging_robot(
-        robot,
-        view.position,
-        view.euler,
-        view.profiles,
-        out / "robot_sag.png",
-        sag_scale=view.sag_scale,
-        title=(
-            f"{robot.name} at the trajectory's {where}, centre of mass "
-            f"({pick[0]:.3g}, {pick[1]:.3g}, {pick[2]:.3g}) m, {mass:.0f} kg; "
-            f"largest sag {_sag_text(view.max_sag)} (true scale)"
-        ),
-        path_points=path,
-    )
+    with run.file("robot_sag.png") as tmp:
+        plots.plot_sagging_robot(
+            robot,
+            view.position,
+            view.euler,
+            view.profiles,
+            tmp,
+            sag_scale=view.sag_scale,
+            title=(
+                f"{robot.name} at the trajectory's {where}, centre of mass "
+                f"({pick[0]:.3g}, {pick[1]:.3g}, {pick[2]:.3g}) m, {mass:.0f} kg; "
+                f"largest sag {_sag_text(view.max_sag)} (true scale)"
+            ),
+            path_points=path,
+        )
 
 
 def _sag_text(sag: float) -> str:

@@ -23,10 +23,11 @@ import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
+from cablesag.output import RunFolder, open_run
 from cablesag.studies.common import study_mass
 from cablesag.workspace import (
     ValiditySweep,
@@ -36,7 +37,14 @@ from cablesag.workspace import (
     validity_sweep,
 )
 
-__all__ = ["MAP_NU_MIN", "NU_MIN", "SWEEP_ETA_MAX", "WorkspaceStudy", "run_workspace_study"]
+__all__ = [
+    "FILES",
+    "MAP_NU_MIN",
+    "NU_MIN",
+    "SWEEP_ETA_MAX",
+    "WorkspaceStudy",
+    "run_workspace_study",
+]
 
 #: nu_min of the maps, and the values of the sweep [-].
 MAP_NU_MIN = 0.02
@@ -45,6 +53,14 @@ NU_MIN = (0.1, 0.05, 0.02, 0.01, 0.005)
 SWEEP_ETA_MAX = 0.01
 _MAP_MASS = 210.0  # [kg], the paper's experiments (Table I)
 _MASSES = tuple(float(m) for m in range(100, 801, 100))  # [kg], the payload study's range
+#: The files the study writes.
+FILES = (
+    "workspace.csv",
+    "workspace_slices.png",
+    "workspace_3d.png",
+    "workspace_validity.png",
+    "workspace_summary.json",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,7 +204,7 @@ def _box(robot: Any) -> np.ndarray:
 
 def run_workspace_study(
     robot: Any,
-    out_dir: str | Path,
+    out_dir: str | Path | RunFolder,
     *,
     quick: bool = False,
     progress: Callable[[int, int], None] | None = None,
@@ -198,8 +214,9 @@ def run_workspace_study(
     Parameters
     ----------
     robot : Robot
-    out_dir : str or Path
-        Folder for the outputs (created).
+    out_dir : str, Path or RunFolder
+        Folder for the outputs (created, with its manifest), or the open run folder of a
+        larger run (``cablesag.output``).
     quick : bool
         Coarse grids and fewer masses and nu_min (a second or two; for tests).
     progress : callable, optional
@@ -209,8 +226,6 @@ def run_workspace_study(
     -------
     WorkspaceStudy
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     box = _box(robot)
     extent = box[1] - box[0]
     z_slices = box[0, 2] + extent[2] * np.array([0.2, 0.4, 0.6, 0.8])
@@ -248,29 +263,32 @@ def run_workspace_study(
         progress=advance,
     )
     table = _table(sweep, eta_sweep)
-    files = [_write_csv(table, out / "workspace.csv")]
     from cablesag.plotting import workspace as plots
 
-    plots.plot_slices(maps, out / "workspace_slices.png", anchors=robot.anchors)
-    plots.plot_regions_3d(volume, out / "workspace_3d.png", anchors=robot.anchors)
-    plots.plot_validity_shrink(sweep, out / "workspace_validity.png", eta_sweep=eta_sweep)
-    files += [
-        out / "workspace_slices.png",
-        out / "workspace_3d.png",
-        out / "workspace_validity.png",
-    ]
-    study = WorkspaceStudy(
-        table=table, maps=maps, volume=volume, sweep=sweep, eta_sweep=eta_sweep, files=files
-    )
-    summary = {
-        "maps": maps.summary(),
-        "volume": volume.summary(),
-        "sweep": table_rows(table),
-        "findings": study.findings(),
-    }
-    path = out / "workspace_summary.json"
-    path.write_text(json.dumps(summary, indent=2) + "\n")
-    files.append(path)
+    files: list[Path] = []
+    inputs = {"robot": getattr(robot, "name", "?"), "quick": quick}
+    with open_run(
+        out_dir, command="cablesag.studies.workspace.run_workspace_study", inputs=inputs
+    ) as run:
+        with run.open("workspace.csv", newline="") as fh:
+            _write_csv(table, fh)
+        with run.file("workspace_slices.png") as tmp:
+            plots.plot_slices(maps, tmp, anchors=robot.anchors)
+        with run.file("workspace_3d.png") as tmp:
+            plots.plot_regions_3d(volume, tmp, anchors=robot.anchors)
+        with run.file("workspace_validity.png") as tmp:
+            plots.plot_validity_shrink(sweep, tmp, eta_sweep=eta_sweep)
+        files += [run.path / name for name in FILES[:4]]
+        study = WorkspaceStudy(
+            table=table, maps=maps, volume=volume, sweep=sweep, eta_sweep=eta_sweep, files=files
+        )
+        summary = {
+            "maps": maps.summary(),
+            "volume": volume.summary(),
+            "sweep": table_rows(table),
+            "findings": study.findings(),
+        }
+        files.append(run.write_text("workspace_summary.json", json.dumps(summary, indent=2) + "\n"))
     return study
 
 
@@ -284,17 +302,15 @@ def _table(sweep: ValiditySweep, eta_sweep: ValiditySweep) -> dict[str, np.ndarr
     return {col: np.array([r[key] for r in rows], dtype=np.float64) for col, key in names.items()}
 
 
-def _write_csv(table: dict[str, np.ndarray], path: Path) -> Path:
+def _write_csv(table: dict[str, np.ndarray], fh: IO[str]) -> None:
     names = list(table)
     for name in names:
         if not np.all(np.isfinite(table[name])):
             raise ValueError(f"column {name!r} of the workspace table must be finite")
-    with path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(names)
-        for i in range(table[names[0]].size):
-            writer.writerow([f"{table[n][i]:.10g}" for n in names])
-    return path
+    writer = csv.writer(fh)
+    writer.writerow(names)
+    for i in range(table[names[0]].size):
+        writer.writerow([f"{table[n][i]:.10g}" for n in names])
 
 
 def table_rows(table: dict[str, np.ndarray]) -> list[dict[str, float]]:
