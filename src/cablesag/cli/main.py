@@ -48,8 +48,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         _say("interrupted", exc)
         return 130
-    except OSError as exc:
-        # The machine, not the input: a full disk, a closed pipe, a lost connection.
+    except (OSError, ImportError) as exc:
+        # The machine, not the input: a full disk, a lost cluster, a missing optional extra.
         _say(f"error: {exc}", exc)
         return 1
 

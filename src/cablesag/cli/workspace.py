@@ -44,9 +44,14 @@ _EPILOG = epilog(
     "a temporary name and renamed when complete, and manifest.json (the command, its inputs, "
     'every file with its size and SHA-256, "complete": true once all are written). A rerun '
     "into the folder removes the earlier run's files before it writes.",
-    "Exit status: 0 on success, 1 if writing failed, 2 on bad input (including a grid too "
-    "large for the memory, or an --out that is a file or cannot be written), 130 when "
-    "interrupted.",
+    "With --scheduler ADDRESS the scheduler must complete its Dask handshake within 20 s, "
+    "else the command stops saying so; workers lost during the sweep are replaced by the "
+    "others (same results), and a sweep left without any worker stops with an error. With "
+    '--scheduler local from Python, run the sweep under if __name__ == "__main__": (the '
+    "LocalCluster's worker processes import the main script).",
+    "Exit status: 0 on success, 1 if writing failed or the Dask cluster failed, 2 on bad "
+    "input (including a grid too large for the memory, an --out that is a file or cannot be "
+    "written, or an address where no Dask scheduler answers), 130 when interrupted.",
     examples=(
         "cablesag workspace --mass 210 --step 0.5 --out cogiro-210kg",
         "cablesag workspace --z 0.5 1 2 --step 0.2 --eta-max 0.004 --format csv",
@@ -144,7 +149,8 @@ def register(subparsers: Any) -> None:
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="run on Dask: a scheduler address (tcp://host:8786) or 'local' for a LocalCluster",
+        help="run on Dask: a scheduler address (tcp://host:8786; it must answer within 20 s) "
+        "or 'local' for a LocalCluster",
     )
     p.add_argument(
         "--workers",
@@ -187,6 +193,8 @@ def run(args: argparse.Namespace) -> int:
     euler = euler_from_args(args)
     box = None if args.wrench_box is None else np.reshape(args.wrench_box, (2, 6))
     check_folder(args.out)  # before the sweep, which may take long
+    if args.scheduler is not None:
+        _quiet_dask()
     result = compute_workspace(
         robot,
         grid,
@@ -221,6 +229,19 @@ def run(args: argparse.Namespace) -> int:
         print(summary_markdown(summary), end="")
         print("\nWrote " + ", ".join(str(f) for f in out.files) + " and manifest.json")
     return 0
+
+
+def _quiet_dask() -> None:
+    """Keep distributed's own log (tracebacks of its reconnections) off the terminal: a
+    failing cluster is reported in one line by the sweep."""
+    import logging
+
+    try:
+        import distributed  # noqa: F401  (configures its loggers on import)
+    except ImportError:
+        return  # the sweep says how to install it
+    for handler in logging.getLogger("distributed").handlers:
+        handler.setLevel(logging.CRITICAL)
 
 
 def _box(grid: Any) -> list[list[float]]:

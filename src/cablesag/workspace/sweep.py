@@ -424,8 +424,12 @@ def wrench_feasible(
         Lower and upper extra wrench [N, N m] (force, then moment about the platform origin)
         the cables must also balance on top of the weight; checked at the box vertices.
     scheduler : str or distributed.Client, optional
-        Run on Dask: a scheduler address (``"tcp://host:8786"``), ``"local"`` for a
-        LocalCluster on this machine, or a ``distributed.Client``.  Same result as in process.
+        Run on Dask: a scheduler address (``"tcp://host:8786"``, which must answer within
+        ``cluster.CONNECT_TIMEOUT`` = 20 s, else a ValueError), ``"local"`` for a
+        LocalCluster on this machine, or a ``distributed.Client``.  Same result as in process;
+        a sweep that loses every worker raises ``cluster.ClusterError``.  The LocalCluster's
+        worker processes import the main script again: a script using ``"local"`` must run
+        the sweep under ``if __name__ == "__main__":`` (refused otherwise, naming the line).
     workers : int, optional
         Threads of the in-process sweep (default one per core); ignored with ``scheduler``.
     progress : bool, rich.progress.Progress or callable
