@@ -288,3 +288,23 @@ def test_local_under_the_main_guard_runs(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[True, False]"
+
+
+def test_python_m_cablesag_runs_a_local_cluster(tmp_path):
+    # cablesag's own __main__ guards its entry point: its worker processes import it again
+    out = tmp_path / "ws"
+    proc = subprocess.run(
+        [
+            *(sys.executable, "-m", "cablesag", "workspace", "--step", "3", "--no-plots"),
+            *("--no-progress", "--scheduler", "local", "--out", str(out), "--json"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    assert (
+        json.loads(proc.stdout)["points"]
+        == json.loads((out / "summary.json").read_text())["points"]
+    )

@@ -28,6 +28,7 @@ from __future__ import annotations
 import ast
 import asyncio
 import concurrent.futures
+import logging
 import multiprocessing
 import sys
 import threading
@@ -203,8 +204,12 @@ def client_for(scheduler: Any) -> Iterator[Any]:
         with (
             # The scheduler's HTTP server on a free loopback port: two runs never compete
             # for 8787 (which dashboard_address=None would still take).
+            # Its processes' own log stays quiet: what fails reaches the sweep as an error.
             distributed.LocalCluster(
-                threads_per_worker=1, processes=True, dashboard_address=f"{_LOOPBACK}:0"
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=f"{_LOOPBACK}:0",
+                silence_logs=logging.CRITICAL,
             ) as cluster,
             distributed.Client(cluster) as client,
         ):
