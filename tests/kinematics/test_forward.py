@@ -400,3 +400,16 @@ def test_platform_stiffness_bad_input(cogiro):
 
 def test_package_entry_point(cogiro):
     assert cablesag.forward_statics is forward_statics
+
+
+def test_an_empty_batch_gives_an_empty_result():
+    # issue 13: L0 of shape (0, m) must give empty results, not a reduction error
+    import dataclasses
+
+    robot = cablesag.load_robot("cogiro")
+    for kwargs in ({}, {"mass": np.zeros(0) + 210.0}, {"guess_com": np.zeros((0, 3))}):
+        fk = cablesag.forward_statics(robot, np.ones((0, 8)), **kwargs)
+        shapes = {f.name: np.shape(getattr(fk, f.name)) for f in dataclasses.fields(fk)}
+        assert shapes["com"] == (0, 3) and shapes["H"] == (0, 8)
+        assert shapes["stiffness"] == (0, 6, 6) and shapes["converged"] == (0,)
+    assert cablesag.forward_statics(robot, np.ones((2, 0, 8))).com.shape == (2, 0, 3)
