@@ -57,6 +57,14 @@ def _most(per_item: float, fixed: float = 0.0) -> int:
     return max(int((budget - fixed) // per_item), 0)
 
 
+def _check_batch(n: int, per: int, what: str, split: str) -> None:
+    """Refuse ``n`` items of ``per`` bytes each; ``split`` says how to cut the request, with
+    ``{most}`` the number of items that fit."""
+    check_memory(
+        f"{what} (about {format_bytes(per)} each)", n * per, split.format(most=f"{_most(per):,}")
+    )
+
+
 def pose_bytes(n: int, m: int) -> int:
     """Memory of a static analysis or inverse kinematics of ``n`` poses of ``m`` cables
     [bytes], the worst case (every model, massless and simplified analyses together)."""
@@ -65,11 +73,11 @@ def pose_bytes(n: int, m: int) -> int:
 
 def check_poses(n: int, m: int) -> None:
     """Refuse a batch of poses whose analysis would not fit in memory."""
-    per = _quadratic(_POSE, m)
-    check_memory(
-        f"a batch of {n:,} poses of a {m}-cable robot (about {format_bytes(per)} each)",
-        n * per,
-        f"split it into batches of at most {_most(per):,} poses",
+    _check_batch(
+        n,
+        _quadratic(_POSE, m),
+        f"a batch of {n:,} poses of a {m}-cable robot",
+        "split it into batches of at most {most} poses",
     )
 
 
@@ -79,14 +87,13 @@ def distribution_bytes(n: int, m: int) -> int:
 
 
 def check_distribution(n: int, m: int) -> None:
-    """Refuse a tension distribution that would not fit (its null-space bases are m x (m - n)
-    per pose)."""
-    per = _quadratic(_DISTRIBUTION, m)
-    check_memory(
-        f"a tension distribution of {n:,} poses of {m} cables (about {format_bytes(per)} "
-        "each: the null-space basis and QR factors are m x m per pose)",
-        n * per,
-        f"distribute at most {_most(per):,} poses per call",
+    """Refuse a tension distribution that would not fit (its null-space basis and QR factors
+    are m x m per pose)."""
+    _check_batch(
+        n,
+        _quadratic(_DISTRIBUTION, m),
+        f"a tension distribution of {n:,} poses of {m} cables (m x m matrices per pose)",
+        "distribute at most {most} poses per call",
     )
 
 
@@ -97,11 +104,11 @@ def forward_bytes(n: int, m: int) -> int:
 
 def check_forward(n: int, m: int) -> None:
     """Refuse a forward statics batch that would not fit in memory."""
-    per = _quadratic(_FORWARD, m)
-    check_memory(
-        f"forward statics of {n:,} sets of {m} lengths (about {format_bytes(per)} each)",
-        n * per,
-        f"split them into batches of at most {_most(per):,}",
+    _check_batch(
+        n,
+        _quadratic(_FORWARD, m),
+        f"forward statics of {n:,} sets of {m} lengths",
+        "split them into batches of at most {most}",
     )
 
 
