@@ -57,11 +57,15 @@ def _most(per_item: float, fixed: float = 0.0) -> int:
     return max(int((budget - fixed) // per_item), 0)
 
 
-def _check_batch(n: int, per: int, what: str, split: str) -> None:
-    """Refuse ``n`` items of ``per`` bytes each; ``split`` says how to cut the request, with
-    ``{most}`` the number of items that fit."""
+def _check_batch(n: int, m: int, coefficients: tuple[int, int, int], what: str, split: str) -> None:
+    """Refuse ``n`` items of m cables, ``coefficients`` the bytes of one (a m^2 + b m + c).
+    ``what`` and ``split`` are templates (``{n}``, ``{m}``; ``{most}``, the items that fit),
+    filled only to refuse: one pose of a control loop pays for an integer product."""
+    per = _quadratic(coefficients, m)
     check_memory(
-        f"{what} (about {format_bytes(per)} each)", n * per, split.format(most=f"{_most(per):,}")
+        lambda: what.format(n=f"{n:,}", m=m) + f" (about {format_bytes(per)} each)",
+        n * per,
+        lambda: split.format(most=f"{_most(per):,}"),
     )
 
 
@@ -75,8 +79,9 @@ def check_poses(n: int, m: int) -> None:
     """Refuse a batch of poses whose analysis would not fit in memory."""
     _check_batch(
         n,
-        _quadratic(_POSE, m),
-        f"a batch of {n:,} poses of a {m}-cable robot",
+        m,
+        _POSE,
+        "a batch of {n} poses of a {m}-cable robot",
         "split it into batches of at most {most} poses",
     )
 
@@ -91,8 +96,9 @@ def check_distribution(n: int, m: int) -> None:
     are m x m per pose)."""
     _check_batch(
         n,
-        _quadratic(_DISTRIBUTION, m),
-        f"a tension distribution of {n:,} poses of {m} cables (m x m matrices per pose)",
+        m,
+        _DISTRIBUTION,
+        "a tension distribution of {n} poses of {m} cables (m x m matrices per pose)",
         "distribute at most {most} poses per call",
     )
 
@@ -106,8 +112,9 @@ def check_forward(n: int, m: int) -> None:
     """Refuse a forward statics batch that would not fit in memory."""
     _check_batch(
         n,
-        _quadratic(_FORWARD, m),
-        f"forward statics of {n:,} sets of {m} lengths",
+        m,
+        _FORWARD,
+        "forward statics of {n} sets of {m} lengths",
         "split them into batches of at most {most}",
     )
 
@@ -131,8 +138,10 @@ def check_sweep(points: int, regions: int, margins: bool, shape: Sequence[int] =
     check_memory(
         f"a workspace sweep of {points:,} points{grid}",
         points * per + _SWEEP_FIXED,
-        f"use a coarser step, a smaller box or fewer heights (at most {_most(per, _SWEEP_FIXED):,} "
-        "points fit)",
+        lambda: (
+            "use a coarser step, a smaller box or fewer heights (at most "
+            f"{_most(per, _SWEEP_FIXED):,} points fit)"
+        ),
     )
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -284,26 +284,39 @@ def available_memory() -> int | None:
         return None
 
 
-def check_memory(what: str, nbytes: float, advice: str) -> None:
+#: Requests below this many bytes are not checked: they fit anywhere, and one pose of a
+#: control loop must not pay for reading the system's memory figures.
+SMALL_REQUEST = 16 * 1024**2
+
+
+def check_memory(
+    what: str | Callable[[], str], nbytes: float, advice: str | Callable[[], str]
+) -> None:
     """Refuse a request whose arrays would not fit in the memory available.
 
     Parameters
     ----------
-    what : str
+    what : str or callable
         The request, e.g. ``"a workspace grid of 2.7e+17 points"``.
     nbytes : float
         Its estimated memory [bytes].
-    advice : str
-        What to change, e.g. ``"use a coarser step"``.
+    advice : str or callable
+        What to change, e.g. ``"use a coarser step"``. Callables are called only to refuse.
 
     Raises
     ------
     ValueError
         When ``nbytes`` exceeds `available_memory` (or ``$CABLESAG_MEMORY_LIMIT``).
     """
+    if nbytes <= SMALL_REQUEST:
+        return
     budget = available_memory()
     if budget is None or nbytes <= budget:
         return
+    if callable(what):
+        what = what()
+    if callable(advice):
+        advice = advice()
     source = (
         f"the {MEMORY_LIMIT_VARIABLE} limit"
         if os.environ.get(MEMORY_LIMIT_VARIABLE)

@@ -30,6 +30,7 @@ since that is where the simplified models lose accuracy (Sec. IV).
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from numpy.typing import ArrayLike
 from cablesag import cables
 from cablesag._validation import FloatArray, as_float_array, check_choice
 from cablesag.cables import hefty as _hefty
+from cablesag.robot.description import tensions_within_limits
 from cablesag.statics import analysis as _analysis
 from cablesag.statics.analysis import StaticsResult
 
@@ -104,9 +106,10 @@ class InverseKinematicsResult:
         Empty where feasible, else why not.
     within_limits : ndarray of bool, shape (...)
         Both end tensions of every cable, ``tension_A`` and ``tension_B`` of this model, lie
-        within the robot's ``[tension_min, tension_max]`` (`Robot.within_limits`); False
-        where infeasible.  With ``bounds="H"`` (eq. 24, the default) the limits bound ``H``,
-        so a feasible pose may still have an end tension above ``tension_max``.
+        within the robot's ``[tension_min, tension_max]`` (``statics.lower``, ``.upper``;
+        `Robot.within_limits`); False where infeasible.  With ``bounds="H"`` (eq. 24, the
+        default) the limits bound ``H``, so a feasible pose may still have an end tension
+        above ``tension_max``.  Computed when first read.
     statics : StaticsResult
         The static analysis that fed this model (its bounds, residual, pose and geometry).
     """
@@ -124,8 +127,15 @@ class InverseKinematicsResult:
     eta_max: FloatArray
     feasible: np.ndarray
     reason: np.ndarray
-    within_limits: np.ndarray
     statics: StaticsResult
+
+    @functools.cached_property
+    def within_limits(self) -> np.ndarray:
+        # the statics' lower and upper are the robot's tension limits, in every analysis
+        inside = tensions_within_limits(
+            self.tension_A, self.tension_B, self.statics.lower, self.statics.upper
+        )
+        return np.logical_and.reduce(inside, axis=-1)
 
 
 class InverseKinematicsSet(Mapping[str, InverseKinematicsResult]):
@@ -304,7 +314,6 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
         eta_max=eta.max(axis=1).reshape(shape),
         feasible=feasible,
         reason=reason,
-        within_limits=feed.robot.within_limits(tA, tB).all(axis=-1).reshape(shape),
         statics=statics,
     )
 

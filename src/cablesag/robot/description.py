@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cablesag._validation import FloatArray, not_a_number
 
-__all__ = ["LIMITS_RTOL", "MAX_CABLES", "Robot", "RobotFieldError"]
+__all__ = ["LIMITS_RTOL", "MAX_CABLES", "Robot", "RobotFieldError", "tensions_within_limits"]
 
 _AXES = "xyz"
 
@@ -29,6 +29,36 @@ MAX_CABLES = 1000
 #: Relative slack of `Robot.within_limits`: a tension that passes a limit by rounding only
 #: (a distribution that put it on the bound) still counts as within it.
 LIMITS_RTOL = 1e-9
+
+
+def tensions_within_limits(
+    tension_A: ArrayLike, tension_B: ArrayLike, tension_min: ArrayLike, tension_max: ArrayLike
+) -> NDArray[np.bool_]:
+    """Whether both end tensions of each cable lie within its tension limits.
+
+    Parameters
+    ----------
+    tension_A, tension_B : array_like, shape (..., m)
+        Tensions at the exit point A and at the attachment point B [N].
+    tension_min, tension_max : array_like, shape (m,)
+        The limits [N].
+
+    Returns
+    -------
+    ndarray of bool, shape (..., m)
+        ``tension_min <= tension_A, tension_B <= tension_max``, to `LIMITS_RTOL` of
+        ``tension_max`` (rounding); False where a tension is NaN.
+    """
+    high = np.asarray(tension_max, dtype=np.float64)
+    slack = LIMITS_RTOL * high
+    low, high = np.asarray(tension_min, dtype=np.float64) - slack, high + slack
+    tA = np.asarray(tension_A, dtype=np.float64)
+    tB = np.asarray(tension_B, dtype=np.float64)
+    inside = tA >= low
+    inside &= tB >= low
+    inside &= tA <= high
+    inside &= tB <= high
+    return inside
 
 
 class RobotFieldError(ValueError):
@@ -333,7 +363,8 @@ class Robot:
         return int(self.anchors.shape[0])
 
     def within_limits(self, tension_A: ArrayLike, tension_B: ArrayLike) -> NDArray[np.bool_]:
-        """Whether both end tensions of each cable lie within its tension limits.
+        """Whether both end tensions of each cable lie within its tension limits
+        (`tensions_within_limits` with the robot's limits).
 
         Parameters
         ----------
@@ -343,15 +374,8 @@ class Robot:
         Returns
         -------
         ndarray of bool, shape (..., m)
-            ``tension_min <= min(tension_A, tension_B)`` and ``max(tension_A, tension_B) <=
-            tension_max``, to `LIMITS_RTOL` of the limit (rounding); False where a tension
-            is NaN.
         """
-        tA = np.asarray(tension_A, dtype=np.float64)
-        tB = np.asarray(tension_B, dtype=np.float64)
-        slack = LIMITS_RTOL * self.tension_max
-        low = np.minimum(tA, tB) >= self.tension_min - slack
-        return np.asarray(low & (np.maximum(tA, tB) <= self.tension_max + slack))
+        return tensions_within_limits(tension_A, tension_B, self.tension_min, self.tension_max)
 
     def replace(self, **changes: Any) -> Robot:
         """Return a copy with some fields changed, validated again.
