@@ -46,9 +46,7 @@ _EPILOG = epilog(
     "into the folder removes the earlier run's files before it writes.",
     "With --scheduler ADDRESS the scheduler must complete its Dask handshake within 20 s, "
     "else the command stops saying so; workers lost during the sweep are replaced by the "
-    "others (same results), and a sweep left without any worker stops with an error. With "
-    '--scheduler local from Python, run the sweep under if __name__ == "__main__": (the '
-    "LocalCluster's worker processes import the main script).",
+    "others (same results), and a sweep left without any worker stops with an error.",
     "Exit status: 0 on success, 1 if writing failed or the Dask cluster failed, 2 on bad "
     "input (including a grid too large for the memory, an --out that is a file or cannot be "
     "written, or an address where no Dask scheduler answers), 130 when interrupted.",

@@ -22,6 +22,7 @@ from cablesag.studies.common import StudyTable
 from cablesag.studies.payload import run_payload_study
 from cablesag.studies.poses import pose_table, run_poses_study
 from cablesag.studies.trajectory import run_trajectory_study
+from cablesag.studies.workspace import FILES as WORKSPACE_FILES
 
 __all__ = ["OUTPUTS", "ReproduceResult", "reproduce"]
 
@@ -72,11 +73,7 @@ OUTPUTS = (
     "payload.csv",
     "poses.csv",
     "poses_table.md",
-    "workspace.csv",
-    "workspace_slices.png",
-    "workspace_3d.png",
-    "workspace_validity.png",
-    "workspace_summary.json",
+    *WORKSPACE_FILES,
     "trajectory.png",
     "payload.png",
     "poses.png",
