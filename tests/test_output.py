@@ -105,10 +105,19 @@ def test_a_manifest_never_makes_files_elsewhere_go(tmp_path):
     folder = tmp_path / "run"
     folder.mkdir()
     listed = [{"name": n} for n in ("../outside.txt", str(outside), "sub/x", MANIFEST)]
-    (folder / MANIFEST).write_text(json.dumps({"files": listed}))
+    (folder / MANIFEST).write_text(json.dumps({"format": "cablesag-run", "files": listed}))
     with RunFolder(folder, command="x"):
         pass
     assert outside.read_text() == "keep"
+
+
+def test_a_manifest_that_is_not_a_runs_is_refused(tmp_path):
+    (tmp_path / MANIFEST).write_text('{"name": "my web app", "files": ["index.html"]}')
+    (tmp_path / "index.html").write_text("the user's")
+    with pytest.raises(ValueError, match=r"holds a manifest.json that is not a cablesag run's"):
+        RunFolder(tmp_path, command="x").__enter__()
+    assert (tmp_path / "index.html").exists()
+    assert json.loads((tmp_path / MANIFEST).read_text())["name"] == "my web app"
 
 
 def test_names_must_be_plain(tmp_path):

@@ -268,14 +268,23 @@ class RunFolder:
 
     def _earlier_files(self) -> set[str]:
         """Files of an earlier run in the folder: listed by its manifest, named like this
-        run's outputs, or temporary."""
+        run's outputs, or temporary. A manifest.json that is not a run's is refused (it is
+        someone else's file, and its list no guide to what may go)."""
         names = {p.name for p in self.path.iterdir() if p.name.startswith(_PARTIAL)}
         names |= {n for n in self._may_write if n != MANIFEST and (self.path / n).exists()}
+        manifest = self.path / MANIFEST
+        if not manifest.exists():
+            return names
         try:
-            earlier = json.loads((self.path / MANIFEST).read_text(encoding="utf-8"))
-            listed = [f["name"] for f in earlier.get("files", [])]
+            earlier = json.loads(manifest.read_text(encoding="utf-8"))
+            if earlier.get("format") != MANIFEST_FORMAT:
+                raise ValueError(earlier.get("format"))
+            listed = [f["name"] for f in earlier["files"]]
         except (OSError, ValueError, TypeError, KeyError, AttributeError):
-            listed = []  # no manifest, or not one of ours: nothing more is known to be ours
+            raise ValueError(
+                f"output folder {str(self.path)!r} holds a {MANIFEST} that is not a cablesag "
+                "run's: choose another folder, or remove that file"
+            ) from None
         # Only plain names inside the folder: a manifest never makes us delete elsewhere.
         names |= {n for n in listed if isinstance(n, str) and n == Path(n).name != MANIFEST}
         return names
