@@ -375,7 +375,7 @@ def test_mass_per_pose_and_applied_force(cogiro):
         ({"L0": np.r_[np.ones(7) * 8.0, -1.0]}, r"L0 must be > 0"),
         ({"L0": np.r_[np.ones(7) * 8.0, np.nan]}, r"L0 must be finite \[m\]"),
         ({"L0": ["a"] * 8}, r"L0 must be a real number"),
-        ({"mass": -3.0}, r"mass must be > 0 \[kg\], got -3.0"),
+        ({"mass": -3.0}, r"mass is the total moving mass .* got -3.0"),
         ({"mass": np.nan}, r"mass must be finite"),
         ({"guess_com": (0.0, 1.0)}, r"guess_com must have shape \(\.\.\., 3\)"),
         ({"guess_euler": (0.0, np.inf, 0.0)}, r"guess_euler must be finite"),
@@ -400,3 +400,16 @@ def test_platform_stiffness_bad_input(cogiro):
 
 def test_package_entry_point(cogiro):
     assert cablesag.forward_statics is forward_statics
+
+
+def test_an_empty_batch_gives_an_empty_result():
+    # issue 13: L0 of shape (0, m) must give empty results, not a reduction error
+    import dataclasses
+
+    robot = cablesag.load_robot("cogiro")
+    for kwargs in ({}, {"mass": np.zeros(0) + 210.0}, {"guess_com": np.zeros((0, 3))}):
+        fk = cablesag.forward_statics(robot, np.ones((0, 8)), **kwargs)
+        shapes = {f.name: np.shape(getattr(fk, f.name)) for f in dataclasses.fields(fk)}
+        assert shapes["com"] == (0, 3) and shapes["H"] == (0, 8)
+        assert shapes["stiffness"] == (0, 6, 6) and shapes["converged"] == (0,)
+    assert cablesag.forward_statics(robot, np.ones((2, 0, 8))).com.shape == (2, 0, 3)

@@ -106,7 +106,7 @@ def test_without_pulleys_gives_back_the_point_model_exactly():
             r"pulleys.entry\[7, 1\] must be finite \[-\], got inf \(cable 'cable 8'\)",
         ),
         (0.05, (0, 1), r"pulleys.entry must have shape \(3,\) or \(8, 3\)"),
-        ("big", (0, 0, 1), r"pulleys.radius must be a real number .*\[m\], got 'big'"),
+        ("big", (0, 0, 1), r"pulleys.radius must be a real number .*\[m\].*got 'big'"),
     ],
 )
 def test_bad_pulleys_are_refused_naming_field_cable_value_and_rule(radius, entry, match):

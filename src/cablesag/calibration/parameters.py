@@ -267,6 +267,11 @@ class ParameterSet:
             changes["com"] = np.asarray(robot.com) + values["com_offset"]
         if "anchors" in values:
             changes["anchors"] = values["anchors"]
+        if "mass" in values and values["mass"] < robot.mass:
+            # A trial total mass below the platform's own (EA and mass trade off when the
+            # data cannot separate them): forward statics reads the platform's mass only to
+            # refuse a total below it, so the solve takes the trial total as the platform's.
+            changes["mass"] = values["mass"]
         if changes:
             robot = robot.replace(**changes)
         mass = np.full_like(self.mass, values["mass"]) if "mass" in values else self.mass

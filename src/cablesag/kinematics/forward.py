@@ -27,12 +27,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
+from cablesag._sizes import check_forward
 from cablesag._validation import (
     FloatArray,
     as_float_array,
     check_choice,
     require_positive,
     require_shape,
+    total_mass,
 )
 from cablesag.cables.elastic_catenary import _forward_kernel
 
@@ -544,6 +546,7 @@ def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
             f"L0 must have shape (..., {m}): one unstrained length per cable of robot "
             f"{robot.name!r}, got shape {arr.shape}"
         )
+    check_forward(arr.size // m, m)
     return require_positive("L0", arr, unit="m")
 
 
@@ -866,11 +869,11 @@ def forward_statics(
     batch = L0_arr.shape[:-1]
     m = L0_arr.shape[-1]
     n = int(np.prod(batch, dtype=np.int64))
-    if not (isinstance(tol, int | float) and np.isfinite(tol) and tol > 0):
+    if as_float_array("tol", tol).ndim != 0 or not tol > 0:
         raise ValueError(f"tol must be a finite number > 0 [-], got {tol!r}")
     if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
         raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
-    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    mass_flat = _batch_scalars("mass", total_mass(robot, mass), batch, "kg")
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )
@@ -973,8 +976,6 @@ def _result(
     stable = finite & (np.linalg.eigvalsh(scaled)[:, 0] > -1e-9)
     tA, tB = state.tension_A, state.tension_B
     EA = np.asarray(robot.EA, dtype=float)
-    tmin = np.asarray(robot.tension_min, dtype=float)
-    tmax = np.asarray(robot.tension_max, dtype=float)
     names = np.array(REASONS)
 
     def shape(a: NDArray[Any], *tail: int) -> NDArray[Any]:
@@ -1000,7 +1001,7 @@ def _result(
         tension_A=shape(tA, m),
         tension_B=shape(tB, m),
         strain=shape(np.maximum(tA, tB) / EA, m),
-        within_limits=shape((np.minimum(tA, tB) >= tmin) & (np.maximum(tA, tB) <= tmax), m),
+        within_limits=shape(robot.within_limits(tA, tB), m),
         stiffness=shape(K, 6, 6),
         stable=shape(stable),
         L0=shape(eqs.L0, m),
@@ -1074,6 +1075,7 @@ def platform_stiffness(
         ) from exc
     m = L0_arr.shape[-1]
     n = int(np.prod(batch, dtype=np.int64))
+    check_forward(n, m)
     L0_flat = np.broadcast_to(L0_arr, (*batch, m)).reshape(n, m)
     q = np.concatenate(
         [
@@ -1082,7 +1084,7 @@ def platform_stiffness(
         ],
         axis=-1,
     )
-    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    mass_flat = _batch_scalars("mass", total_mass(robot, mass), batch, "kg")
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )

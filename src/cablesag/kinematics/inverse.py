@@ -30,6 +30,7 @@ since that is where the simplified models lose accuracy (Sec. IV).
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -39,8 +40,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import cables
-from cablesag._validation import FloatArray, check_choice
+from cablesag._validation import FloatArray, as_float_array, check_choice
 from cablesag.cables import hefty as _hefty
+from cablesag.robot.description import tensions_within_limits
 from cablesag.statics import analysis as _analysis
 from cablesag.statics.analysis import StaticsResult
 
@@ -102,6 +104,12 @@ class InverseKinematicsResult:
         The static analysis found forces within the bounds, and the model's inverse converged.
     reason : ndarray of str, shape (...)
         Empty where feasible, else why not.
+    within_limits : ndarray of bool, shape (...)
+        Both end tensions of every cable, ``tension_A`` and ``tension_B`` of this model, lie
+        within the robot's ``[tension_min, tension_max]`` (``statics.lower``, ``.upper``;
+        `Robot.within_limits`); False where infeasible.  With ``bounds="H"`` (eq. 24, the
+        default) the limits bound ``H``, so a feasible pose may still have an end tension
+        above ``tension_max``.  Computed when first read.
     statics : StaticsResult
         The static analysis that fed this model (its bounds, residual, pose and geometry).
     """
@@ -120,6 +128,14 @@ class InverseKinematicsResult:
     feasible: np.ndarray
     reason: np.ndarray
     statics: StaticsResult
+
+    @functools.cached_property
+    def within_limits(self) -> np.ndarray:
+        # the statics' lower and upper are the robot's tension limits, in every analysis
+        inside = tensions_within_limits(
+            self.tension_A, self.tension_B, self.statics.lower, self.statics.upper
+        )
+        return np.logical_and.reduce(inside, axis=-1)
 
 
 class InverseKinematicsSet(Mapping[str, InverseKinematicsResult]):
@@ -330,10 +346,10 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
 
 
 def _threshold(name: str, value: float) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}") from exc
+    arr = as_float_array(name, value, finite=False)
+    if arr.ndim != 0:
+        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
+    out = float(arr)
     if not out >= 0:
         raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
     return out
@@ -378,7 +394,11 @@ def inverse_kinematics(
         Wrench applied to the platform besides gravity: force [N] and moment about the
         platform origin [N m], world frame.
     bounds : {"H", "tension_B"}
-        Quantity bounded by the tension limits in the simplified and exact analyses.
+        Quantity bounded by the tension limits in the simplified and exact analyses: ``"H"``
+        (eq. 24, the paper's choice, kept for its studies) bounds the horizontal component,
+        so an end tension ``sqrt(H^2 + V^2)`` may pass ``tension_max`` at a feasible pose;
+        ``"tension_B"`` bounds the tension at B.  Either way ``within_limits`` says whether
+        both end tensions are within the limits.
     nu_warn : float
         Warn when nu_max passes this [-] (``math.inf``: never).
     eta_warn : float

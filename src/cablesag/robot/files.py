@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from cablesag.robot.description import Pulleys, Robot, RobotFieldError
+from cablesag.robot.description import MAX_CABLES, Pulleys, Robot, RobotFieldError
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "read_robot", "robot_from_toml", "save_robot"]
 
@@ -44,6 +44,7 @@ _CABLE_KEYS = {"name", "anchor", "attachment", "pulley", *_PER_CABLE}
 _PULLEY_KEYS = {"radius", "entry"}
 # The entry of a cable without a pulley (radius 0) in a robot with pulleys: not used.
 _NO_PULLEY = (0.0, [0.0, 0.0, 1.0])
+_CABLE_TABLE = re.compile(r"^[ \t]*\[\[[ \t]*cables[ \t]*\]\]", re.MULTILINE)
 
 
 class _FileError(ValueError):
@@ -357,9 +358,24 @@ def read_robot(path: str | Path, *, source: str | None = None) -> Robot:
     path = Path(path)
     label = source or str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except OSError as exc:
         raise ValueError(f"{label}: cannot read the robot file: {exc.strerror}") from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ValueError(
+            f"{label}: a robot file must be UTF-8 text, but byte {raw[exc.start]:#04x} on line "
+            f"{line} is not UTF-8 (save the file as UTF-8)"
+        ) from None
+    # Counted before parsing, which takes a minute for a million cables.
+    tables = len(_CABLE_TABLE.findall(text))
+    if tables > MAX_CABLES:
+        raise ValueError(
+            f"{label}: cables holds {tables} [[cables]] tables, more than MAX_CABLES = "
+            f"{MAX_CABLES} (the tension distribution needs m x m matrices per pose)"
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -440,7 +456,7 @@ def save_robot(robot: Robot, path: str | Path) -> Path:
     robot : Robot
         The robot.
     path : str or Path
-        The ``.toml`` file to write (overwritten).
+        The ``.toml`` file to write (replaced atomically: a temporary file renamed).
 
     Returns
     -------
@@ -457,5 +473,8 @@ def save_robot(robot: Robot, path: str | Path) -> Path:
         "# lengths [m], forces [N], EA [N], w [N/m], mass [kg], inertia [kg m^2], "
         "gravity [m/s^2]\n"
     )
-    path.write_text(header + tomli_w.dumps(doc, multiline_strings=True), encoding="utf-8")
+    from cablesag.output import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(header + tomli_w.dumps(doc, multiline_strings=True), encoding="utf-8")
     return path

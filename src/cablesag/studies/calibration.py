@@ -17,7 +17,7 @@ import warnings
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -28,6 +28,7 @@ from cablesag.calibration import (
     calibrate,
     read_measurements,
 )
+from cablesag.output import RunFolder, open_run
 from cablesag.studies.common import PAPER_MODELS, StudyTable
 from cablesag.studies.poses import run_poses_study
 
@@ -89,9 +90,12 @@ class CalibrationStudy:
     markdown: str = ""
 
 
+FILES = ("calibration.csv", "calibration_models.csv", "calibration.png", "calibration.md")
+
+
 def run_calibration_study(
     robot: Any,
-    out_dir: str | Path,
+    out_dir: str | Path | RunFolder,
     *,
     measurements: str | Path | None = None,
     plots: bool = True,
@@ -104,8 +108,9 @@ def run_calibration_study(
     ----------
     robot : Robot
         The nominal robot (the built-in CoGiRo for the shipped measurements).
-    out_dir : str or Path
-        Folder to write into (created if needed).
+    out_dir : str, Path or RunFolder
+        Folder for the outputs (created, with its manifest), or the open run folder of a
+        larger run (``cablesag.output``).
     measurements : str or Path, optional
         A measurement CSV file; default the shipped Table I poses.
     plots : bool
@@ -117,8 +122,6 @@ def run_calibration_study(
     -------
     CalibrationStudy
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     meas = read_measurements(
         table1_measurements_file() if measurements is None else measurements, robot
     )
@@ -140,20 +143,25 @@ def run_calibration_study(
         poses_calibrated=run_poses_study(res.robot),
         explained=_explain_outliers(meas, res),
     )
-    study.files.append(_write_rows(study, out / "calibration.csv"))
-    study.files.append(_write_models(study, out / "calibration_models.csv"))
-    if plots:
-        try:
-            from cablesag.plotting.calibration import plot_calibration_study
-        except ModuleNotFoundError as exc:
-            if exc.name != "matplotlib":
-                raise
-        else:
-            study.files.append(plot_calibration_study(study, out / "calibration.png"))
-    study.markdown = _markdown(robot, study)
-    path = out / "calibration.md"
-    path.write_text(study.markdown)
-    study.files.append(path)
+    with open_run(out_dir, command="cablesag.studies.calibration", may_write=FILES) as run:
+        before = len(run.files)
+        with run.open("calibration.csv", newline="") as fh:
+            _write_rows(study, fh)
+        with run.open("calibration_models.csv", newline="") as fh:
+            _write_models(study, fh)
+        if plots:
+            try:
+                from cablesag.plotting.calibration import plot_calibration_study
+            except ModuleNotFoundError as exc:
+                if exc.name != "matplotlib":
+                    raise
+            else:
+                with run.file("calibration.png") as tmp:
+                    plot_calibration_study(study, tmp)
+        study.files.extend(run.files[before:])
+        study.markdown = _markdown(robot, study)
+        run.write_text("calibration.md", study.markdown)
+        study.files.append(run.files[-1])
     return study
 
 
@@ -172,47 +180,43 @@ def _mean_dx(table: StudyTable) -> dict[str, float]:
     return {m: float(np.mean(table.column("dX", m))) for m in table.models}
 
 
-def _write_rows(study: CalibrationStudy, path: Path) -> Path:
+def _write_rows(study: CalibrationStudy, fh: IO[Any]) -> None:
     meas, res = study.measurements, study.result
     head = ["pose", "line", "model", "com_x", "com_y", "com_z", "measured_x", "measured_y"]
     head += ["measured_z"]
     head += [f"before_{a}" for a in _AXES] + [f"after_{a}" for a in _AXES]
     head += ["left_out", "outlier"]
-    with path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(head)
-        for i in range(len(meas)):
-            cv = res.cv_residuals
-            left_out = "" if cv is None else f"{float(np.linalg.norm(cv[i])):.6g}"
-            commanded = meas.commanded_com[i]
-            writer.writerow(
-                [meas.labels[i], int(meas.lines[i]), meas.model[i]]
-                + [f"{v:.6g}" if np.isfinite(v) else "" for v in commanded]
-                + [f"{v:.6g}" for v in meas.measured_com[i]]
-                + [f"{v:.6g}" for v in res.residuals_before[i]]
-                + [f"{v:.6g}" for v in res.residuals[i]]
-                + [left_out, int(res.outliers[i])]
-            )
-    return path
+    writer = csv.writer(fh)
+    writer.writerow(head)
+    for i in range(len(meas)):
+        cv = res.cv_residuals
+        left_out = "" if cv is None else f"{float(np.linalg.norm(cv[i])):.6g}"
+        commanded = meas.commanded_com[i]
+        writer.writerow(
+            [meas.labels[i], int(meas.lines[i]), meas.model[i]]
+            + [f"{v:.6g}" if np.isfinite(v) else "" for v in commanded]
+            + [f"{v:.6g}" for v in meas.measured_com[i]]
+            + [f"{v:.6g}" for v in res.residuals_before[i]]
+            + [f"{v:.6g}" for v in res.residuals[i]]
+            + [left_out, int(res.outliers[i])]
+        )
 
 
-def _write_models(study: CalibrationStudy, path: Path) -> Path:
+def _write_models(study: CalibrationStudy, fh: IO[Any]) -> None:
     before, after = _mean_dx(study.poses_nominal), _mean_dx(study.poses_calibrated)
-    with path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["model", "dX_mean_nominal", "dX_max_nominal", "dX_mean_calibrated"])
-        for m in study.poses_nominal.models:
-            if m not in after:
-                continue
-            writer.writerow(
-                [
-                    m,
-                    f"{before[m]:.6g}",
-                    f"{float(np.max(study.poses_nominal.column('dX', m))):.6g}",
-                    f"{after[m]:.6g}",
-                ]
-            )
-    return path
+    writer = csv.writer(fh)
+    writer.writerow(["model", "dX_mean_nominal", "dX_max_nominal", "dX_mean_calibrated"])
+    for m in study.poses_nominal.models:
+        if m not in after:
+            continue
+        writer.writerow(
+            [
+                m,
+                f"{before[m]:.6g}",
+                f"{float(np.max(study.poses_nominal.column('dX', m))):.6g}",
+                f"{after[m]:.6g}",
+            ]
+        )
 
 
 def _mm(v: float) -> str:
