@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from cablesag import cables
+from cablesag._core import cables as core
 from references import mpmath_ref
 
 EC = cables.model("elastic-catenary")
@@ -111,8 +112,15 @@ def test_hefty_length_equals_the_series_of_eq_31_at_high_precision():
                 9 * mp.sinh(c1) - 9 * mp.sinh(cb) + mp.sinh(3 * c1) - mp.sinh(3 * cb)
             )
         for k, ref in ((1, o1), (2, o1 + o2), (3, o1 + o2 + o3)):
-            got = cables.model(f"hefty-r{k}").inverse(x, z, H, EA=EA, w=w).L0
-            assert float(got) == pytest.approx(float(ref), rel=1e-14)
+            # the formula (the core's kernel, any R), then the model (flags R > HEFTY_R_MAX)
+            assert core.hefty_length(x, z, H, EA, w, k)[0] == pytest.approx(float(ref), rel=1e-14)
+            got = cables.model(f"hefty-r{k}").inverse(x, z, H, EA=EA, w=w)
+            R = float(max(got.tension_A, got.tension_B)) / EA if bool(got.converged) else None
+            if k == 1 or H < 1e4:
+                assert bool(got.converged) and (k == 1 or R < cables.HEFTY_R_MAX)
+                assert float(got.L0) == pytest.approx(float(ref), rel=1e-14)
+            else:  # R = 0.115 and 2.4e4
+                assert int(got.status) == cables.OUT_OF_DOMAIN and np.isnan(got.L0)
 
 
 def test_taut_catenary_keeps_its_digits():
@@ -167,9 +175,15 @@ def test_mirror_symmetry(name):
     L0 = np.hypot(x, z) * rng.uniform(1.001, 1.3, 40)
     a = m.forward(x, z, L0, EA=1e5, w=2.0)
     b = m.forward(x, -z, L0, EA=1e5, w=2.0)
-    assert a.converged.all() and b.converged.all()
+    # the hefty models flag the slackest of these cables (nu = w x_b/H > HEFTY_NU_MAX), the
+    # same in both directions
+    np.testing.assert_array_equal(a.status, b.status)
+    ok = a.converged
+    assert ok.mean() > (0.3 if name.startswith("hefty") else 0.999)
     np.testing.assert_allclose(a.H, b.H, rtol=1e-10)
     if name.startswith("hefty"):  # eq. 20 puts half the chord's weight (w L) at each end
+        assert np.all(a.status[~ok] == cables.OUT_OF_DOMAIN)
+        assert np.all(cables.nu(x, a.H, 2.0)[~ok] > 0.999 * cables.HEFTY_NU_MAX)
         np.testing.assert_allclose(a.V + b.V, 2.0 * np.hypot(x, z), rtol=1e-10)
     elif name != "elastic":
         np.testing.assert_allclose(a.V + b.V, 2.0 * L0, rtol=1e-10)
@@ -209,8 +223,11 @@ def test_stiffness_matches_finite_differences(name):
     hx, vx = fd(d, 0.0)
     hz, vz = fd(0.0, d)
     scale = np.abs(f.dH_dx) + np.abs(f.dV_dz)
+    # where the hefty models flag a slack cable (nu > HEFTY_NU_MAX), H is a placeholder
+    ok = f.converged
+    assert ok.mean() > (0.3 if name.startswith("hefty") else 0.999)
     for got, want in ((f.dH_dx, hx), (f.dH_dz, hz), (f.dV_dx, vx), (f.dV_dz, vz)):
-        np.testing.assert_array_less(np.abs(got - want), 1e-6 * scale)
+        np.testing.assert_array_less(np.abs(got - want)[ok], 1e-6 * scale[ok])
 
 
 def test_elastic_catenary_stiffness_is_symmetric_and_positive():

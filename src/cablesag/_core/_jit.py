@@ -19,16 +19,17 @@ import os
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 import numba
-from numba.core import config
+from numba.core import config as _numba_config
 
 __all__ = ["cache_dir", "jit"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 _HERE = Path(__file__).resolve().parent
+_CONFIG: Any = _numba_config  # (numba's settings module: its attributes are made at import)
 
 
 def _source_key() -> str:
@@ -63,12 +64,12 @@ def cache_dir() -> Path:
 def _cache_location() -> Iterator[None]:
     """numba's cache folder set to ours while a kernel's cache is made, then restored (the
     folder is fixed when the cache is made: a user's own numba code keeps its settings)."""
-    saved = config.CACHE_DIR
-    config.CACHE_DIR = str(_CACHE_DIR)
+    saved = _CONFIG.CACHE_DIR
+    _CONFIG.CACHE_DIR = str(_CACHE_DIR)
     try:
         yield
     finally:
-        config.CACHE_DIR = saved
+        _CONFIG.CACHE_DIR = saved
 
 
 def jit(func: F | None = None, *, parallel: bool = False) -> Any:
@@ -85,6 +86,6 @@ def jit(func: F | None = None, *, parallel: bool = False) -> Any:
         if enable is not None:  # (None under NUMBA_DISABLE_JIT: plain Python, nothing to cache)
             with _cache_location():
                 enable()
-        return kernel  # type: ignore[no-any-return]
+        return cast(F, kernel)
 
     return wrap if func is None else wrap(func)

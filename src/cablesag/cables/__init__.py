@@ -16,8 +16,11 @@ from __future__ import annotations
 from cablesag._validation import check_choice
 from cablesag.cables._base import (
     CONVERGED,
+    HEFTY_NU_MAX,
+    HEFTY_R_MAX,
     MAX_ITER,
     NO_SOLUTION,
+    OUT_OF_DOMAIN,
     STATUS_MESSAGES,
     CableModel,
     ForwardResult,
@@ -59,9 +62,12 @@ def model(name: str) -> CableModel:
 
 __all__ = [
     "CONVERGED",
+    "HEFTY_NU_MAX",
+    "HEFTY_R_MAX",
     "MAX_ITER",
     "MODEL_NAMES",
     "NO_SOLUTION",
+    "OUT_OF_DOMAIN",
     "STATUS_MESSAGES",
     "CableModel",
     "ForwardResult",

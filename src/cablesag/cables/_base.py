@@ -1,14 +1,15 @@
-"""Result types, the model base class, input checks and numerically stable helpers."""
+"""Result types, the model base class, input checks, and the wrapping of the core's batch
+kernels (``cablesag._core.cables``) into results of the inputs' shape."""
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cablesag._core import cables as core
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -17,17 +18,29 @@ from cablesag._validation import (
     require_positive,
 )
 
-#: Status codes of :class:`ForwardResult` and :class:`InverseResult`.
-CONVERGED = 0
-MAX_ITER = 1
-NO_SOLUTION = 2
+#: Status codes of :class:`ForwardResult` and :class:`InverseResult` (those of the core).
+CONVERGED = core.CONVERGED
+MAX_ITER = core.MAX_ITER
+NO_SOLUTION = core.NO_SOLUTION
+OUT_OF_DOMAIN = core.OUT_OF_DOMAIN
+
+#: The hefty models' domain (docs/cables.md): nu = w x_b / H at most ``HEFTY_NU_MAX``, and for
+#: orders 2 and 3 the largest R = tension/EA of eq. 30 at most ``HEFTY_R_MAX``.
+HEFTY_NU_MAX = core.HEFTY_NU_MAX
+HEFTY_R_MAX = core.HEFTY_R_MAX
 
 STATUS_MESSAGES = {
     CONVERGED: "converged",
     MAX_ITER: "not converged within max_iter iterations",
     NO_SOLUTION: "no solution: the unstrained length cannot reach B with this model "
-    "(an inextensible cable not longer than the chord, or outside the model's range)",
+    "(an inextensible cable not longer than its chord)",
+    OUT_OF_DOMAIN: "outside the model's domain (hefty models: eq. 20 and eq. 31 are series in "
+    f"nu = w x_b/H and R = tension/EA, used for nu <= {HEFTY_NU_MAX:g} and, at orders 2 and 3, "
+    f"R <= {HEFTY_R_MAX:g}; any model: a length or force beyond the floating-point range)",
 }
+
+#: an empty (H0, V0) start for the batch kernels: the model's own start everywhere
+NO_GUESS = np.empty(0)
 
 
 @dataclass(frozen=True)
@@ -37,7 +50,7 @@ class InverseResult:
     Attributes
     ----------
     L0 : ndarray
-        Unstrained length [m].
+        Unstrained length [m]; > 0 and finite where ``converged``.
     V : ndarray
         Vertical tension at B along increasing arc length A -> B [N].
     H : ndarray
@@ -45,9 +58,14 @@ class InverseResult:
     tension_A, tension_B : ndarray
         Tension at A and at B [N].
     converged : ndarray of bool
-        False where an iterative solve did not converge.
+        False where an iterative solve did not converge or the result is outside the
+        model's domain (see ``status``).
     iterations : ndarray of int
         Newton iterations per element (0 for closed forms).
+    status : ndarray of int
+        0 converged, 1 not converged within the iteration limit, 3 outside the model's
+        domain, where L0, V and the tensions are NaN (see :data:`STATUS_MESSAGES`). When not
+        given, 0 where ``converged`` and 1 elsewhere.
     """
 
     L0: FloatArray
@@ -57,6 +75,16 @@ class InverseResult:
     tension_B: FloatArray
     converged: np.ndarray
     iterations: np.ndarray
+    status: np.ndarray = field(default=None)  # type: ignore[arg-type]
+
+    def __post_init__(self) -> None:
+        if self.status is None:
+            status = np.where(self.converged, CONVERGED, MAX_ITER).astype(np.int64)
+            object.__setattr__(self, "status", status)
+
+    def message(self, index: int | tuple[int, ...] = ()) -> str:
+        """Text of the status of one element."""
+        return STATUS_MESSAGES[int(np.asarray(self.status)[index])]
 
 
 @dataclass(frozen=True)
@@ -79,8 +107,8 @@ class ForwardResult:
     dH_dx, dH_dz, dV_dx, dV_dz : ndarray
         Derivatives of (H, V) with respect to (x_b, z_b) at fixed L0 [N/m].
     status : ndarray of int
-        0 converged, 1 not converged within ``max_iter``, 2 no solution (see
-        :data:`STATUS_MESSAGES`).
+        0 converged, 1 not converged within ``max_iter``, 2 no solution, 3 outside the
+        model's domain (see :data:`STATUS_MESSAGES`).
     """
 
     H: FloatArray
@@ -100,8 +128,45 @@ class ForwardResult:
         return STATUS_MESSAGES[int(np.asarray(self.status)[index])]
 
 
-def _shaped(value: FloatArray, shape: tuple[int, ...]) -> FloatArray:
-    return np.asarray(np.broadcast_to(value, shape), dtype=np.float64).reshape(shape)
+def flat(a: ArrayLike) -> FloatArray:
+    """A C-contiguous float64 copy-if-needed of ``a``, flattened: what the batch kernels take."""
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
+
+
+def forward_result(values: FloatArray, counts: np.ndarray, shape: tuple[int, ...]) -> ForwardResult:
+    """A batch kernel's forward results (values (8, n), counts (2, n)) as arrays of ``shape``."""
+    H, V, tA, tB, kx, kxz, kvx, kz = values.reshape(8, *shape)
+    iterations, status = counts.reshape(2, *shape)
+    return ForwardResult(
+        H=H,
+        V=V,
+        converged=status == CONVERGED,
+        tension_A=tA,
+        tension_B=tB,
+        iterations=iterations,
+        dH_dx=kx,
+        dH_dz=kxz,
+        dV_dx=kvx,
+        dV_dz=kz,
+        status=status,
+    )
+
+
+def inverse_result(values: FloatArray, counts: np.ndarray, H: FloatArray) -> InverseResult:
+    """A batch kernel's inverse results (values (4, n), counts (2, n)) as arrays of H's shape."""
+    shape = H.shape
+    L0, V, tA, tB = values.reshape(4, *shape)
+    iterations, status = counts.reshape(2, *shape)
+    return InverseResult(
+        L0=L0,
+        V=V,
+        H=H,
+        tension_A=tA,
+        tension_B=tB,
+        converged=status == CONVERGED,
+        iterations=iterations,
+        status=status,
+    )
 
 
 class CableModel:
@@ -145,6 +210,13 @@ class CableModel:
         """
         xb, zb, h, ea, ww = check_inputs(x_b=x_b, z_b=z_b, H=H, EA=EA, w=w, span=True)
         return self._inverse(xb, zb, h, ea, ww)
+
+    def inverse_unchecked(
+        self, x_b: FloatArray, z_b: FloatArray, H: FloatArray, EA: FloatArray, w: FloatArray
+    ) -> InverseResult:
+        """`inverse` on inputs that a caller has already checked and broadcast: float64
+        arrays of one shape, x_b > 0, H > 0, EA > 0, w >= 0, all finite (no checks here)."""
+        return self._inverse(x_b, z_b, H, EA, w)
 
     def forward(
         self,
@@ -207,8 +279,8 @@ class CableModel:
             g_v = as_float_array("V0", V0, unit="N")
             try:
                 guess = (
-                    _shaped(np.broadcast_to(g_h, shape), shape),
-                    _shaped(np.broadcast_to(g_v, shape), shape),
+                    np.array(np.broadcast_to(g_h, shape), dtype=np.float64).reshape(-1),
+                    np.array(np.broadcast_to(g_v, shape), dtype=np.float64).reshape(-1),
                 )
             except ValueError as exc:
                 raise ValueError(
@@ -267,6 +339,8 @@ class CableModel:
         raise NotImplementedError
 
     def _forward(self, x_b, z_b, L0, EA, w, guess, tol, max_iter) -> ForwardResult:
+        """The forward problem on checked inputs of one shape; ``guess`` is None or the flat
+        (H0, V0) arrays."""
         raise NotImplementedError  # pragma: no cover
 
     def _profile(self, x_b, z_b, H, EA, w, n) -> tuple[FloatArray, FloatArray]:
@@ -306,73 +380,6 @@ def _first(arr: FloatArray, bad: np.ndarray) -> str:
     return f"got {arr[index].item()!r} (at index {index[0] if len(index) == 1 else index})"
 
 
-# ----- numerically stable helpers --------------------------------------------------------
-
-
-def shc(t: FloatArray) -> FloatArray:
-    """sinh(t)/t, exact to rounding for all t (1 at t = 0)."""
-    t = np.asarray(t, dtype=np.float64)
-    small = np.abs(t) < 1e-3
-    n_small = np.count_nonzero(small)
-    if n_small == 0:  # (only the branch needed: small batches pay per operation)
-        with np.errstate(invalid="ignore", over="ignore"):
-            return np.asarray(np.sinh(t) / t)
-    t2 = t * t
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        direct = np.sinh(t) / np.where(small, 1.0, t)
-    return np.where(small, 1.0 + t2 / 6.0 * (1.0 + t2 / 20.0 * (1.0 + t2 / 42.0)), direct)
-
-
-def _shc_float(t: float) -> float:
-    """`shc` on one float (for plain-float kernels on a few cables)."""
-    if abs(t) < 1e-3:
-        t2 = t * t
-        return 1.0 + t2 / 6.0 * (1.0 + t2 / 20.0 * (1.0 + t2 / 42.0))
-    return math.sinh(t) / t
-
-
-def dshc(t: FloatArray) -> FloatArray:
-    """Derivative of sinh(t)/t: (t cosh t - sinh t)/t^2, without cancellation near 0."""
-    t = np.asarray(t, dtype=np.float64)
-    small = np.abs(t) < 0.05
-    t2 = t * t
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        ts = np.where(small, 1.0, t)
-        direct = (ts * np.cosh(ts) - np.sinh(ts)) / (ts * ts)
-    series = t / 3.0 * (1.0 + t2 / 10.0 * (1.0 + t2 / 28.0 * (1.0 + t2 / 54.0 * (1.0 + t2 / 88.0))))
-    return np.where(small, series, direct)
-
-
-def asinhc_m1(e: FloatArray) -> FloatArray:
-    """asinh(e)/e - 1, exact to rounding for all e (0 at e = 0)."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return _asinhc_m1(np.asarray(e, dtype=np.float64))
-
-
-def _asinhc_m1(e: FloatArray) -> FloatArray:
-    """`asinhc_m1` on a float array, for callers already inside ``np.errstate``."""
-    small = np.abs(e) < 2e-3
-    n_small = np.count_nonzero(small)
-    if n_small == 0:  # (only the branch needed: small batches pay per operation)
-        return np.arcsinh(e) / e - 1.0
-    e2 = e * e
-    series = e2 * (-1.0 / 6.0 + e2 * (3.0 / 40.0 + e2 * (-5.0 / 112.0 + e2 * 35.0 / 1152.0)))
-    if n_small == small.size:
-        return series
-    return np.where(small, series, np.arcsinh(e) / np.where(small, 1.0, e) - 1.0)
-
-
-def asinh_gap(t: FloatArray) -> FloatArray:
-    """asinh(t) - t/sqrt(1 + t^2) for t >= 0, without cancellation near 0."""
-    t = np.asarray(t, dtype=np.float64)
-    small = t < 0.02
-    t2 = t * t
-    direct = np.arcsinh(t) - t / np.sqrt(1.0 + t2)
-    # series: t^3/3 - 3 t^5/10 + 15 t^7/56 - 35 t^9/144
-    series = t * t2 * (1.0 / 3.0 + t2 * (-3.0 / 10.0 + t2 * (15.0 / 56.0 - t2 * 35.0 / 144.0)))
-    return np.where(small, series, direct)
-
-
 def nu(x_b: ArrayLike, H: ArrayLike, w: ArrayLike) -> FloatArray:
     """Indicator nu = w x_b / H (eq. 21, 35): small means the parabolic (hefty) model holds.
 
@@ -406,49 +413,3 @@ def eta(tension: ArrayLike, EA: ArrayLike) -> FloatArray:
     ea = require_positive("EA", as_float_array("EA", EA, unit="N"), unit="N")
     t, ea = broadcast(tension=t, EA=ea)
     return np.asarray(t / ea, dtype=np.float64)
-
-
-def shc_m1(t: FloatArray) -> FloatArray:
-    """sinh(t)/t - 1, exact to rounding for all t (0 at t = 0)."""
-    t = np.asarray(t, dtype=np.float64)
-    small = np.abs(t) < 0.1
-    t2 = t * t
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        direct = np.sinh(t) / np.where(small, 1.0, t) - 1.0
-    series = (
-        t2 / 6.0 * (1.0 + t2 / 20.0 * (1.0 + t2 / 42.0 * (1.0 + t2 / 72.0 * (1.0 + t2 / 110.0))))
-    )
-    return np.where(small, series, direct)
-
-
-def solve_shc(r_m1: FloatArray, *, iterations: int = 30) -> tuple[FloatArray, np.ndarray]:
-    """h > 0 with sinh(h)/h = 1 + r_m1 (r_m1 > 0), and a converged flag.
-
-    Newton on log(sinh(h)/h) = log1p(r_m1), with ``r_m1`` given accurately so that cables
-    within 1e-15 of their chord keep their digits.
-    """
-    r_m1 = np.asarray(r_m1, dtype=np.float64)
-    r = 1.0 + r_m1
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        lr = np.log(2.0 * np.maximum(r, 1.0))
-        h = np.where(r_m1 < 2.0, np.sqrt(6.0 * r_m1) / np.sqrt(1.0 + 0.15 * r_m1), lr + np.log(lr))
-    target = np.log1p(r_m1)
-    ok = np.zeros(r_m1.shape, dtype=bool)
-    for _ in range(iterations):
-        small = h < 0.05
-        h2 = h * h
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            hs = np.where(small, 1.0, h)
-            d = np.where(
-                small,
-                h / 3.0 * (1.0 - h2 / 15.0 * (1.0 - 2.0 * h2 / 63.0)),
-                1.0 / np.tanh(hs) - 1.0 / hs,
-            )
-            f = np.log1p(shc_m1(h)) - target
-            step = f / d
-        h_new = np.clip(h - step, 0.5 * h, 2.0 * h + 1.0)
-        ok = (np.abs(step) <= 1e-13 * h) | (np.abs(f) <= 4.0 * np.finfo(np.float64).eps * target)
-        h = np.where(np.isfinite(h_new), h_new, h)
-        if ok.all():
-            break
-    return h, ok

@@ -1,4 +1,8 @@
-"""Straight-cable models: ``massless`` (rigid) and ``elastic`` (eq. 32)."""
+"""Straight-cable models: ``massless`` (rigid) and ``elastic`` (eq. 32).
+
+The formulas are the core's (``cablesag._core.cables``: `straight_inverse`,
+`elastic_forward`).
+"""
 
 from __future__ import annotations
 
@@ -6,8 +10,15 @@ from typing import ClassVar
 
 import numpy as np
 
-from cablesag.cables._base import CONVERGED, CableModel, ForwardResult, InverseResult
-from cablesag.cables.elastic_catenary import straight_elastic
+from cablesag._core import cables as core
+from cablesag.cables._base import (
+    CableModel,
+    ForwardResult,
+    InverseResult,
+    flat,
+    forward_result,
+    inverse_result,
+)
 
 
 def _line(x_b, z_b, n):
@@ -23,19 +34,13 @@ class Massless(CableModel):
 
     name: ClassVar[str] = "massless"
     has_forward: ClassVar[bool] = False
+    elastic: ClassVar[bool] = False
 
     def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
-        chord = np.hypot(x_b, z_b)
-        T = H * chord / x_b
-        return InverseResult(
-            L0=chord,
-            V=H * z_b / x_b,
-            H=H,
-            tension_A=T,
-            tension_B=T.copy(),
-            converged=np.ones(x_b.shape, dtype=bool),
-            iterations=np.zeros(x_b.shape, dtype=np.int64),
+        values, counts = core.straight_inverse_batch(
+            *(flat(a) for a in (x_b, z_b, H, EA)), self.elastic
         )
+        return inverse_result(values, counts, H)
 
     def _profile(self, x_b, z_b, H, EA, w, n):
         return _line(x_b, z_b, n)
@@ -53,33 +58,8 @@ class Elastic(Massless):
 
     name: ClassVar[str] = "elastic"
     has_forward: ClassVar[bool] = True
-
-    def _inverse(self, x_b, z_b, H, EA, w) -> InverseResult:
-        r = super()._inverse(x_b, z_b, H, EA, w)
-        L0 = r.L0 / (1.0 + r.tension_B / EA)
-        return InverseResult(
-            L0=L0,
-            V=r.V,
-            H=H,
-            tension_A=r.tension_A,
-            tension_B=r.tension_B,
-            converged=r.converged,
-            iterations=r.iterations,
-        )
+    elastic: ClassVar[bool] = True
 
     def _forward(self, x_b, z_b, L0, EA, w, guess, tol, max_iter) -> ForwardResult:
-        H, V, dh_dx, dh_dz, dv_dz = straight_elastic(x_b, z_b, L0, EA)
-        T = np.hypot(H, V)
-        return ForwardResult(
-            H=H,
-            V=V,
-            converged=np.ones(x_b.shape, dtype=bool),
-            tension_A=T,
-            tension_B=T.copy(),
-            iterations=np.zeros(x_b.shape, dtype=np.int64),
-            dH_dx=dh_dx,
-            dH_dz=dh_dz,
-            dV_dx=dh_dz.copy(),
-            dV_dz=dv_dz,
-            status=np.full(x_b.shape, CONVERGED, dtype=np.int64),
-        )
+        values, counts = core.elastic_forward_batch(*(flat(a) for a in (x_b, z_b, L0, EA)))
+        return forward_result(values, counts, x_b.shape)

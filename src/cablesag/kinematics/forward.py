@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
+from cablesag._core.cables import elastic_catenary_forward_batch
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -34,7 +35,6 @@ from cablesag._validation import (
     require_positive,
     require_shape,
 )
-from cablesag.cables.elastic_catenary import _forward_kernel
 
 __all__ = [
     "REASONS",
@@ -420,18 +420,14 @@ class _Equations:
             t_l = np.where(c > 0, t / L, -1.0)
             H0 = t_l * x_b
             V0 = t_l * z_b + 0.5 * self.w * L0
-        H0, V0 = H0.reshape(-1), V0.reshape(-1)
-        H, V, *k, _, status = _forward_kernel(
-            x_b.reshape(-1),
-            z_b.reshape(-1),
-            L0.reshape(-1),
-            EA,
-            w,
-            H0,
-            V0,
-            tol=self.cable_tol,
-            max_iter=_CABLE_MAX_ITER,
+        values, counts = elastic_catenary_forward_batch(
+            *(np.ascontiguousarray(a).reshape(-1) for a in (x_b, z_b, L0, EA, w, H0, V0)),
+            self.cable_tol,
+            _CABLE_MAX_ITER,
         )
+        H, V = values[0], values[1]
+        k = list(values[4:])
+        status = counts[1]
         finite = np.isfinite(H + V)
         ok = np.logical_and.reduce(((status == 0) & finite).reshape(shape), axis=-1)
         if np.count_nonzero(finite) < finite.size:

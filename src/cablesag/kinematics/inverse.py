@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike
 
 from cablesag import cables
 from cablesag._validation import FloatArray, check_choice
-from cablesag.cables import hefty as _hefty
+from cablesag.cables import hefty
 from cablesag.statics import analysis as _analysis
 from cablesag.statics.analysis import StaticsResult
 
@@ -236,15 +236,15 @@ class _Feed:
         they share their intermediates)."""
         model = cables.model(name)
         if self.checked:
-            if isinstance(model, _hefty.Hefty):
+            if isinstance(model, hefty.Hefty):
                 cache = self.hefty
                 if model.order not in cache:
                     orders = {int(n.removeprefix("hefty-r")) for n in wanted if n in _HEFTY}
                     orders.add(model.order)
                     x_b, z_b, H, EA, w = self.args
-                    cache.update(_hefty._inverse_orders(x_b, z_b, H, EA, w, tuple(sorted(orders))))
+                    cache.update(hefty.inverse_orders(x_b, z_b, H, EA, w, orders))
                 return cache[model.order]
-            return model._inverse(*self.args)
+            return model.inverse_unchecked(*self.args)
         x_b, z_b, H, _, _ = self.args
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
@@ -254,6 +254,7 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
     statics, shape = feed.statics, feed.shape
     n, m = feed.flat["H"].shape
     converged = None
+    status = None  # (n, m) the model's status per cable, where some cable failed
     if feed.everywhere:
         r = feed.inverse(name, wanted)
         L0, V, tA, tB = (
@@ -262,6 +263,7 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
         conv = np.asarray(r.converged, dtype=bool)
         if not conv.all():
             converged = np.asarray(conv.all(axis=-1), dtype=bool)
+            status = np.asarray(r.status)
     else:
         L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
         converged = np.ones(n, dtype=bool)
@@ -270,9 +272,11 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
             r = feed.inverse(name, wanted)
             L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
             converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
+            status = np.full((n, m), cables.CONVERGED)
+            status[ok] = r.status
     feasible = statics.feasible
     reason = statics.reason
-    if converged is not None and not converged.all():
+    if converged is not None and status is not None and not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged
         L0, V, tA, tB = (np.array(a) for a in (L0, V, tA, tB))
@@ -280,7 +284,15 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
             arr[bad] = np.nan
         feasible = feasible & ~bad.reshape(shape)
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
-        text[bad] = f"the {name} inverse did not converge"
+        for i in np.flatnonzero(bad):
+            j = int(np.flatnonzero(status[i] != cables.CONVERGED)[0])
+            code = int(status[i, j])
+            text[i] = (
+                f"the {name} inverse did not converge"
+                if code == cables.MAX_ITER
+                else f"the {name} inverse has no valid answer at cable {j}: "
+                f"{cables.STATUS_MESSAGES[code]}"
+            )
         reason = text.astype(str).reshape(shape)
     eta = np.maximum(tA, tB) / feed.robot.EA
     per_cable = (*shape, m)

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import cables, geometry
+from cablesag._core.cables import elastic_catenary_dV_dH_batch
 from cablesag._validation import (
     FloatArray,
     as_float_array,
@@ -510,7 +511,8 @@ def elastic_catenary_dV_dH(
     """Derivative dV/dH of the elastic-catenary inverse at a fixed cable span.
 
     From the implicit derivatives of Irvine's equations for (x_b, z_b) in (H, V, L0): holding
-    x_b and z_b fixed, ``[x_V x_L0; z_V z_L0] [dV; dL0] = -[x_H; z_H] dH``.
+    x_b and z_b fixed, ``[x_V x_L0; z_V z_L0] [dV; dL0] = -[x_H; z_H] dH`` (the compiled
+    core's ``elastic_catenary_dV_dH``, on the stable forms of ``cables.irvine``).
 
     Parameters
     ----------
@@ -523,27 +525,16 @@ def elastic_catenary_dV_dH(
     EA : array_like
         Axial stiffness [N].
     w : array_like
-        Weight per unit unstrained length [N/m], > 0.
+        Weight per unit unstrained length [N/m], >= 0.
 
     Returns
     -------
     ndarray
         dV/dH [-], broadcast shape of the inputs.
     """
-    H, V, L0, EA, w = (np.asarray(v, dtype=np.float64) for v in (H, V, L0, EA, w))
-    a = V / H
-    b = (V - w * L0) / H
-    sa = np.sqrt(1.0 + a * a)
-    sb = np.sqrt(1.0 + b * b)
-    # x_H, x_V, x_L0 and z_H, z_V, z_L0: partials of the span and height of B.
-    x_H = L0 / EA + (np.arcsinh(a) - np.arcsinh(b) - a / sa + b / sb) / w
-    x_V = (1.0 / sa - 1.0 / sb) / w
-    x_L = H / EA + 1.0 / sb
-    z_H = x_V
-    z_V = (a / sa - b / sb) / w + L0 / EA
-    z_L = b / sb + (V - w * L0) / EA
-    det = x_V * z_L - x_L * z_V
-    return -(z_L * x_H - x_L * z_H) / det
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (H, V, L0, EA, w)))
+    flat = (np.ascontiguousarray(a).reshape(-1) for a in arrays)
+    return elastic_catenary_dV_dH_batch(*flat).reshape(arrays[0].shape)
 
 
 def _exact(robot: Any, poses: _Poses, start: dict[str, Any], bounds: str) -> dict[str, Any]:
