@@ -1,6 +1,6 @@
 """Batched elastic-catenary solves against MoorPy's ``catenary`` and a scipy ``fsolve`` loop.
 
-    python benchmarks/bench_cables.py [--n 100000] [--sample 300] [--seed 1]
+    python benchmarks/bench_cables.py [--n 100000] [--sample 300] [--seed 1] [--no-compile]
 
 On one batch of random cables spanning large robots (x_b 0.05-30 m, z_b -20..20 m, EA 1e4-1e7 N,
 w 0.05-20 N/m, L0 0.9-1.2 chord) it times, in the same run:
@@ -10,8 +10,11 @@ w 0.05-20 N/m, L0 0.9-1.2 chord) it times, in the same run:
   ``scipy.optimize.fsolve`` on Irvine's equations in a loop, both on a random subsample, timed
   per cable and extrapolated to the batch;
 
-and prints cables per second, the ratios, the cost of the batched forward solve in evaluations
-of the vectorised Irvine equations on the batch, and the largest difference to MoorPy.
+and prints cables per second, the ratios against both MoorPy tolerances, the cost of the
+batched forward solve in evaluations of Irvine's equations on the batch, and the largest
+difference to MoorPy. Then the compiled core's scaling (one thread against all of them),
+one pose's 8 cables through the public API and through the core's batch kernel, and the
+first call in a fresh process, with an empty kernel cache (compilation) and a warm one.
 """
 
 from __future__ import annotations
@@ -21,13 +24,18 @@ import contextlib
 import io
 import math
 import os
+import subprocess
+import sys
+import tempfile
 import time
 import warnings
 
+import numba
 import numpy as np
 from scipy.optimize import fsolve
 
 from cablesag import cables
+from cablesag._core import cables as core
 from cablesag.cables import irvine
 
 os.environ["PYTHONBREAKPOINT"] = "0"  # MoorPy calls breakpoint() on some error paths
@@ -103,11 +111,121 @@ def fsolve_loop(c, idx):
     return H
 
 
+def median_time(fn, repeat: int = 2000) -> float:
+    """Median wall time [s] of ``fn()`` over ``repeat`` calls after a warm-up call."""
+    fn()
+    times = np.empty(repeat)
+    for k in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times[k] = time.perf_counter() - t0
+    return float(np.median(times))
+
+
+def scaling(c, f) -> None:
+    """Batch kernels on one thread and on all of them (numba.set_num_threads)."""
+    n = c["x_b"].size
+    args = [c[k] for k in ("x_b", "z_b", "L0", "EA", "w")]
+    H = np.ascontiguousarray(f.H)
+    none = np.empty(0)
+    kernels = [
+        ("elastic-catenary forward", lambda: core.elastic_catenary_forward_batch(
+            *args, none, none, 1e-10, 50)),
+        ("elastic-catenary inverse", lambda: core.elastic_catenary_inverse_batch(
+            args[0], args[1], H, args[3], args[4])),
+        ("hefty r1-r3 inverse at once", lambda: core.hefty_inverse_batch(
+            args[0], args[1], H, args[3], args[4], 3)),
+        ("catenary inverse", lambda: core.catenary_inverse_batch(args[0], args[1], H, args[4])),
+        ("irvine evaluation", lambda: core.irvine_batch(H, f.V, args[2], args[3], args[4])),
+    ]  # fmt: skip
+    threads = numba.get_num_threads()
+    print(f"compiled core on {n} cables: one thread against {threads} (speed-up)")
+    for name, fn in kernels:
+        numba.set_num_threads(1)
+        t1, _ = best_time(fn)
+        numba.set_num_threads(threads)
+        tn, _ = best_time(fn)
+        print(f"  {name:30s} {n / t1:10.3g} -> {n / tn:10.3g} cables/s  ({t1 / tn:.2f}x)")
+
+
+def one_pose(seed: int) -> None:
+    """8 cables of CoGiRo's size (one pose) through the public API and the core."""
+    rng = np.random.default_rng(seed)
+    x, z = rng.uniform(2.0, 15.0, 8), rng.uniform(-6.0, -1.0, 8)
+    H = rng.uniform(200.0, 2000.0, 8)
+    EA, w = 287178.5, 0.62784  # the paper's cable
+    EAs, ws = np.full(8, EA), np.full(8, w)
+    ec = cables.model("elastic-catenary")
+    L0 = ec.inverse(x, z, H, EA=EA, w=w).L0
+    none = np.empty(0)
+    rows = [
+        ("elastic-catenary inverse (public)", lambda: ec.inverse(x, z, H, EA=EA, w=w)),
+        ("elastic-catenary forward (public)", lambda: ec.forward(x, z, L0, EA=EA, w=w)),
+        ("hefty-r2 inverse (public)", lambda: cables.model("hefty-r2").inverse(
+            x, z, H, EA=EA, w=w)),
+        ("elastic-catenary inverse, inverse_unchecked", lambda: ec.inverse_unchecked(
+            x, z, H, EAs, ws)),
+        ("elastic-catenary inverse, core batch kernel", lambda: core.elastic_catenary_inverse_batch(
+            x, z, H, EAs, ws)),
+        ("elastic-catenary forward, core batch kernel", lambda: core.elastic_catenary_forward_batch(
+            x, z, L0, EAs, ws, none, none, 1e-10, 50)),
+    ]  # fmt: skip
+    print("one pose (8 cables of CoGiRo's size), median of 2000 calls")
+    for name, fn in rows:
+        print(f"  {name:46s} {median_time(fn) * 1e6:8.1f} us")
+
+
+_FIRST_CALL = """
+import time
+t0 = time.perf_counter()
+import numpy as np
+from cablesag import cables
+t1 = time.perf_counter()
+x = np.linspace(2.0, 15.0, 8); z = -0.4 * x; H = 100.0 * x
+ec = cables.model("elastic-catenary")
+ec.forward(x, z, 1.01 * np.hypot(x, z), EA=287178.5, w=0.62784)
+ec.inverse(x, z, H, EA=287178.5, w=0.62784)
+t2 = time.perf_counter()
+for name in cables.MODEL_NAMES:
+    m = cables.model(name)
+    m.inverse(x, z, H, EA=287178.5, w=0.62784)
+    if m.has_forward:
+        m.forward(x, z, 1.01 * np.hypot(x, z), EA=287178.5, w=0.62784)
+t3 = time.perf_counter()
+print(t1 - t0, t2 - t1, t3 - t2)
+"""
+
+
+def first_call() -> None:
+    """A fresh process: import, the elastic catenary's forward and inverse, then every other
+    model, with an empty kernel cache (compilation) and again with the cache it left."""
+    print("first call in a fresh process [s]: import | elastic catenary fwd + inv | all others")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "CABLESAG_CACHE_DIR": cache}
+        for label in ("cold (empty cache)", "warm (cache on disk)"):
+            t0 = time.perf_counter()
+            out = subprocess.run(
+                [sys.executable, "-c", _FIRST_CALL], env=env, capture_output=True, text=True
+            )
+            wall = time.perf_counter() - t0
+            if out.returncode:
+                print(f"  {label}: failed\n{out.stderr}")
+                return
+            t_import, t_ec, t_rest = (float(v) for v in out.stdout.split())
+            print(
+                f"  {label:22s} {t_import:6.2f} | {t_ec:6.2f} | {t_rest:6.2f}   "
+                f"(process wall time {wall:.2f})"
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=100_000, help="cables in the batch")
     parser.add_argument("--sample", type=int, default=300, help="cables timed in the loops")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--no-compile", action="store_true", help="skip the fresh-process first-call timing"
+    )
     args = parser.parse_args()
 
     c = random_cables(args.n, args.seed)
@@ -137,7 +255,9 @@ def main() -> None:
     rate_inv = n / t_inv
     print(f"elastic catenary, batch of {n} random cables (seed {args.seed})")
     print(f"  converged forward {f.converged.mean():.6f}, inverse {inv.converged.mean():.6f}")
-    print(f"  {'solver':44s} {'cables/s':>12s} {'vs MoorPy':>10s} {'vs fsolve':>10s}")
+    head = f"  {'solver':44s} {'cables/s':>12s} {'vs MoorPy':>10s} {'vs MoorPy':>10s}"
+    print(f"{head} {'vs fsolve':>10s}")
+    print(f"  {'':44s} {'':>12s} {'Tol 1e-12':>10s} {'Tol 1e-6':>10s}")
     rows = [
         ("cablesag forward (batched, with stiffness)", rate_fwd),
         ("cablesag inverse (batched)", rate_inv),
@@ -146,15 +266,18 @@ def main() -> None:
         ("scipy fsolve loop on Irvine's equations", 1.0 / t_fs),
     ]
     for name, rate in rows:
-        print(f"  {name:44s} {rate:12.4g} {rate * t_mp:10.1f} {rate * t_fs:10.1f}")
+        print(
+            f"  {name:44s} {rate:12.4g} {rate * t_mp:10.1f} {rate * t_mp6:10.1f} "
+            f"{rate * t_fs:10.1f}"
+        )
     print(
         f"  (loops timed on {idx.size} cables and extrapolated; MoorPy counted "
         f"{ok_mp.mean():.1%} of them as exact catenaries)"
     )
     print("cost of the batched forward solve, in evaluations of Irvine's equations on the batch")
     print(f"  element evaluations / batch size: {f.iterations.sum() / n:.2f}")
-    print(f"  vectorised passes (largest iteration count): {int(f.iterations.max())}")
-    print(f"  time / time of one full-batch evaluation (with guess): {t_fwd / t_eval:.2f}")
+    print(f"  largest iteration count: {int(f.iterations.max())}")
+    print(f"  time / time of one batched evaluation of irvine(): {t_fwd / t_eval:.2f}")
     print(f"  iteration histogram: {np.bincount(f.iterations.ravel()).tolist()}")
     ok = ok_mp & np.isfinite(h_mp)
     rel = np.abs(f.H[idx][ok] - h_mp[ok]) / f.H[idx][ok]
@@ -162,6 +285,11 @@ def main() -> None:
     rel_fs = np.abs(f.H[idx][fs] - h_fs[fs]) / f.H[idx][fs]
     print(f"largest |H - H_MoorPy|/H: {rel.max():.2e} (median {np.median(rel):.1e})")
     print(f"largest |H - H_fsolve|/H: {rel_fs.max():.2e} (fsolve converged on {fs.mean():.1%})")
+    scaling(c, f)
+    one_pose(args.seed)
+    if not args.no_compile:
+        first_call()
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} (1 min)")
 
 
 if __name__ == "__main__":
