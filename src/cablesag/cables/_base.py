@@ -369,8 +369,16 @@ def check_inputs(*, span: bool, **values: ArrayLike) -> list[FloatArray]:
                     )
             else:
                 require_nonnegative(k, arr, unit=units[k])
-    out = broadcast(**arrays)
-    return [np.array(a, dtype=np.float64) for a in out]
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
+    except ValueError:
+        broadcast(**arrays)  # raises the error that names every shape
+        raise
+    # fresh C-contiguous copies of one shape: what the core's batch kernels take, flattened
+    return [
+        np.array(a, dtype=np.float64) if a.shape == shape else np.full(shape, a, dtype=np.float64)
+        for a in arrays.values()
+    ]
 
 
 def _first(arr: FloatArray, bad: np.ndarray) -> str:
