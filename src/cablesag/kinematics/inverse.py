@@ -99,7 +99,8 @@ class InverseKinematicsResult:
     nu_max, eta_max : ndarray, shape (...)
         Maxima of ``nu`` and ``eta`` over the cables (eq. 35, 36) [-].
     feasible : ndarray of bool, shape (...)
-        The static analysis found forces within the bounds, and the model's inverse converged.
+        The static analysis found forces within the bounds, and the model's inverse converged
+        inside the model's domain at every cable.
     reason : ndarray of str, shape (...)
         Empty where feasible, else why not.
     statics : StaticsResult
