@@ -198,7 +198,7 @@ def catenary_forward(
 
 @jit
 def hefty_series(
-    h: float, m: float, s1: float, e: float, top: int
+    h: float, m: float, s1: float, e: float, top: int, derivatives: bool
 ) -> tuple[float, float, float, float, float, float]:
     """Eq. 31 divided by x_b, in the catenary's h and m and e = H/EA:
 
@@ -207,29 +207,32 @@ def hefty_series(
               + (e^2/4) (3 cosh(m) shc(h) + cosh(3m) shc(3h))       order 3
 
     (sinh(k C_b) - sinh(k C1) = 2 cosh(k m) sinh(k h) removes eq. 31's cancellation).
-    Returns phi to orders 1, 2, 3 (NaN above ``top``) and the partial derivatives of phi to
-    order ``top`` with respect to m, h and e.
+    Returns phi to orders 1, 2, 3 (NaN above ``top``) and, with ``derivatives`` (NaN
+    without), the partial derivatives of phi to order ``top`` with respect to m, h and e.
     """
-    cm, sm = math.cosh(m), math.sinh(m)
-    d1 = dshc(h)
-    phi = cm * s1
-    phi_m, phi_h, phi_e = sm * s1, cm * d1, 0.0
-    p1, p2, p3 = phi, _NAN, _NAN
+    cm = math.cosh(m)
+    c2 = s2 = c3 = s3 = 0.0
+    p1, p2, p3 = cm * s1, _NAN, _NAN
     if top >= 2:
         c2, s2 = math.cosh(2.0 * m), shc(2.0 * h)
-        phi -= 0.5 * e * (1.0 + c2 * s2)
+        p2 = p1 - 0.5 * e * (1.0 + c2 * s2)
+    if top >= 3:
+        c3, s3 = math.cosh(3.0 * m), shc(3.0 * h)
+        p3 = p2 + 0.25 * e * e * (3.0 * cm * s1 + c3 * s3)
+    if not derivatives:
+        return p1, p2, p3, _NAN, _NAN, _NAN
+    sm = math.sinh(m)
+    d1 = dshc(h)
+    phi_m, phi_h, phi_e = sm * s1, cm * d1, 0.0
+    if top >= 2:
         phi_m -= e * math.sinh(2.0 * m) * s2
         phi_h -= e * c2 * dshc(2.0 * h)
         phi_e -= 0.5 * (1.0 + c2 * s2)
-        p2 = phi
     if top >= 3:
-        c3, s3 = math.cosh(3.0 * m), shc(3.0 * h)
         ee = e * e
-        phi += 0.25 * ee * (3.0 * cm * s1 + c3 * s3)
         phi_m += 0.75 * ee * (sm * s1 + math.sinh(3.0 * m) * s3)
         phi_h += 0.75 * ee * (cm * d1 + c3 * dshc(3.0 * h))
         phi_e += 0.5 * e * (3.0 * cm * s1 + c3 * s3)
-        p3 = phi
     return p1, p2, p3, phi_m, phi_h, phi_e
 
 
@@ -251,7 +254,7 @@ def hefty_length(
     and H (x_b > 0, H > 0; no domain check). Returns L0 [m], dL0_dx, dL0_dz [-], dL0_dH [m/N].
     """
     h, m, s1 = catenary_shape(x_b, z_b, H, w)
-    p1, p2, p3, phi_m, phi_h, phi_e = hefty_series(h, m, s1, H / EA, order)
+    p1, p2, p3, phi_m, phi_h, phi_e = hefty_series(h, m, s1, H / EA, order, True)
     phi = p1 if order == 1 else (p2 if order == 2 else p3)
     cm = math.cosh(m)
     q = z_b / (x_b * s1)
@@ -277,17 +280,18 @@ def hefty_inverse(
     `OUT_OF_DOMAIN` (and NaN) outside the domain (`hefty_in_domain`).
     Returns L0, V, tension_A, tension_B, iterations (0), status."""
     h, m, s1 = catenary_shape(x_b, z_b, H, w)
-    p1, p2, p3, _, _, _ = hefty_series(h, m, s1, H / EA, order)
+    p1, p2, p3, _, _, _ = hefty_series(h, m, s1, H / EA, order, False)
     phi = p1 if order == 1 else (p2 if order == 2 else p3)
-    return _hefty_result(x_b, z_b, H, w, x_b * phi, hefty_in_domain(h, m, H, EA, order))
+    V, tension_B = hefty_forces(x_b, z_b, H, w)
+    return _hefty_result(H, V, tension_B, w, x_b * phi, hefty_in_domain(h, m, H, EA, order))
 
 
 @jit
 def _hefty_result(
-    x_b: float, z_b: float, H: float, w: float, L0: float, inside: bool
+    H: float, V: float, tension_B: float, w: float, L0: float, inside: bool
 ) -> tuple[float, float, float, float, int, int]:
-    """`hefty_inverse`'s result for the length L0 of eq. 31 (inside the domain or not)."""
-    V, tension_B = hefty_forces(x_b, z_b, H, w)
+    """`hefty_inverse`'s result for the length L0 of eq. 31 and the forces of eq. 20, inside
+    the domain or not."""
     if not inside:
         return _NAN, _NAN, _NAN, _NAN, 0, OUT_OF_DOMAIN
     return checked_inverse(L0, V, end_tensions(H, V, L0, w)[0], tension_B, 0, CONVERGED)
@@ -813,9 +817,13 @@ def straight_inverse_batch(x_b, z_b, H, EA, elastic):
 def _store_hefty_orders(values, counts, i, x_b, z_b, H, EA, w, top):
     """`hefty_inverse` to orders 1 .. top, sharing h, m and the terms of eq. 31."""
     h, m, s1 = catenary_shape(x_b, z_b, H, w)
-    phis = hefty_series(h, m, s1, H / EA, top)
+    phis = hefty_series(h, m, s1, H / EA, top, False)
+    V, tension_B = hefty_forces(x_b, z_b, H, w)
+    inside_1 = hefty_in_domain(h, m, H, EA, 1)
+    inside_r = inside_1 and top >= 2 and hefty_in_domain(h, m, H, EA, 2)  # orders 2 and 3
     for k in range(top):
-        r = _hefty_result(x_b, z_b, H, w, x_b * phis[k], hefty_in_domain(h, m, H, EA, k + 1))
+        inside = inside_1 if k == 0 else inside_r
+        r = _hefty_result(H, V, tension_B, w, x_b * phis[k], inside)
         values[k, 0, i], values[k, 1, i], values[k, 2, i], values[k, 3, i] = r[0], r[1], r[2], r[3]
         counts[k, 0, i], counts[k, 1, i] = r[4], r[5]
 
