@@ -8,7 +8,7 @@ w 0.05-20 N/m, L0 0.9-1.2 chord) it times, in the same run:
 - cablesag's batched forward solve (L0 -> H, V, stiffness) and inverse solve (H -> L0, V);
 - MoorPy's ``catenary`` called in a loop (Tol = 1e-12 m, and its default 1e-6 m), and a plain
   ``scipy.optimize.fsolve`` on Irvine's equations in a loop, both on a random subsample, timed
-  per cable and extrapolated to the batch;
+  per cable and extrapolated to the batch (every figure the best of 3 runs);
 
 and prints cables per second, the ratios against both MoorPy tolerances, the cost of the
 batched forward solve in evaluations of Irvine's equations on the batch, and the largest
@@ -240,15 +240,12 @@ def main() -> None:
 
     rng = np.random.default_rng(args.seed + 1)
     idx = rng.choice(args.n, size=min(args.sample, args.n), replace=False)
-    t0 = time.perf_counter()
-    h_mp, ok_mp = moorpy_loop(c, idx, 1e-12)
-    t_mp = (time.perf_counter() - t0) / idx.size
-    t0 = time.perf_counter()
-    moorpy_loop(c, idx, 1e-6)
-    t_mp6 = (time.perf_counter() - t0) / idx.size
-    t0 = time.perf_counter()
-    h_fs = fsolve_loop(c, idx)
-    t_fs = (time.perf_counter() - t0) / idx.size
+    moorpy_loop(c, idx[:3], 1e-6)  # (MoorPy's import, outside the timing)
+    # the loops as cablesag's solves: the best of 3 runs
+    t_mp, (h_mp, ok_mp) = best_time(lambda: moorpy_loop(c, idx, 1e-12))
+    t_mp6, _ = best_time(lambda: moorpy_loop(c, idx, 1e-6))
+    t_fs, h_fs = best_time(lambda: fsolve_loop(c, idx))
+    t_mp, t_mp6, t_fs = (t / idx.size for t in (t_mp, t_mp6, t_fs))
 
     n = args.n
     rate_fwd = n / t_fwd

@@ -21,7 +21,7 @@ import numba
 import numpy as np
 
 from cablesag._core._jit import jit
-from cablesag._core.special import asinh_gap, asinhc_m1, dshc, shc, solve_shc
+from cablesag._core.special import asinh_gap, asinhc_m1, dshc, hypot, shc, solve_shc
 
 #: status codes of every kernel
 CONVERGED = 0
@@ -54,7 +54,7 @@ _CAT_SLACK = 0.1
 @jit
 def end_tensions(H: float, V: float, L0: float, w: float) -> tuple[float, float]:
     """Tensions at A and at B [N] of a cable whose forces at B are (H, V)."""
-    return math.hypot(H, V - w * L0), math.hypot(H, V)
+    return hypot(H, V - w * L0), hypot(H, V)
 
 
 @jit
@@ -80,7 +80,7 @@ def straight_inverse(
     """The massless (``elastic`` False: L0 = L) or elastic (eq. 32: L0 = L/(1 + T/EA)) cable
     with the horizontal tension H, x_b > 0.
     Returns L0, V, tension_A, tension_B, iterations (0), status."""
-    chord = math.hypot(x_b, z_b)
+    chord = hypot(x_b, z_b)
     T = H * chord / x_b
     L0 = chord / (1.0 + T / EA) if elastic else chord
     return checked_inverse(L0, H * z_b / x_b, T, T, 0, CONVERGED)
@@ -94,7 +94,7 @@ def elastic_forward(
 
     Returns H, V, dH_dx, dH_dz, dV_dx, dV_dz [N, N/m], iterations (0), status (CONVERGED).
     """
-    chord = math.hypot(x_b, z_b)
+    chord = hypot(x_b, z_b)
     if not chord > L0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, CONVERGED
     T = EA * (chord / L0 - 1.0)
@@ -144,7 +144,7 @@ def catenary_inverse(
 def span_ratio_m1(x_b: float, z_b: float, L0: float) -> tuple[float, float]:
     """sqrt(L0^2 - z_b^2)/x_b - 1 without cancellation (not > 0: L0 not longer than the
     chord), and sqrt(max(L0^2 - z_b^2, 0))."""
-    chord = math.hypot(x_b, z_b)
+    chord = hypot(x_b, z_b)
     span_len = math.sqrt(max(L0 * L0 - z_b * z_b, 0.0))
     return (L0 - chord) * (L0 + chord) / (x_b * (span_len + x_b)), span_len
 
@@ -166,7 +166,7 @@ def catenary_forward(
         status = CONVERGED if L0 > abs(z_b) else NO_SOLUTION
         return 0.0, 0.5 * w * (L0 + zc), 0.0, 0.0, 0.0, 0.5 * w, 0, status
     if w == 0.0:
-        status = CONVERGED if L0 > math.hypot(x_b, z_b) else NO_SOLUTION
+        status = CONVERGED if L0 > hypot(x_b, z_b) else NO_SOLUTION
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, status
     r_m1, span_len = span_ratio_m1(x_b, z_b, L0)
     reach = r_m1 > 0.0
@@ -268,8 +268,8 @@ def hefty_length(
 @jit
 def hefty_forces(x_b: float, z_b: float, H: float, w: float) -> tuple[float, float]:
     """V = H z_b/x_b + w L/2 (eq. 20) and the tension at B."""
-    V = H * z_b / x_b + 0.5 * w * math.hypot(x_b, z_b)
-    return V, math.hypot(H, V)
+    V = H * z_b / x_b + 0.5 * w * hypot(x_b, z_b)
+    return V, hypot(H, V)
 
 
 @jit
@@ -305,7 +305,7 @@ def _hefty_solve(
     [w x_b/nu_max, R_max EA x_b/L], which holds the domain (R >= H L/(x_b EA)) and where L0
     decreases with H. Returns H, iterations, status (`OUT_OF_DOMAIN` with H the end of that
     range when L0 is outside its lengths)."""
-    chord = math.hypot(x_b, z_b)
+    chord = hypot(x_b, z_b)
     h_hi = HEFTY_R_MAX * EA * x_b / chord
     h_lo = w * x_b / HEFTY_NU_MAX if w > 0.0 else 1e-12 * h_hi
     if not h_lo < h_hi:
@@ -355,7 +355,7 @@ def hefty_forward(
     is `OUT_OF_DOMAIN` (H, V stay finite).
     Returns H, V, dH_dx, dH_dz, dV_dx, dV_dz, iterations, status.
     """
-    chord = math.hypot(x_b, z_b)
+    chord = hypot(x_b, z_b)
     if order == 1:
         if w == 0.0:
             H, it, status = 0.0, 0, CONVERGED if L0 > chord else NO_SOLUTION
@@ -395,8 +395,8 @@ def irvine(
     """
     wl = w * L0
     b = V - wl  # vertical tension at A (along increasing arc length)
-    tb = math.hypot(H, V)
-    ta = math.hypot(H, b)
+    tb = hypot(H, V)
+    ta = hypot(H, b)
     tsum = ta + tb
     tab = ta * tb
     vb = V + b
@@ -448,7 +448,7 @@ def elastic_catenary_guess(
     inextensible catenary of the length stretched by that tension where it is clearly longer
     than the chord (steep, slack cables are far from a parabola of uniform tension).
     """
-    chord = math.hypot(x_b, z_b)
+    chord = hypot(x_b, z_b)
     a = L0 / EA
     c = chord - L0
     q = w * (L0 / chord) * (x_b / chord)
@@ -461,17 +461,18 @@ def elastic_catenary_guess(
     else:
         t = t_sag
     t = max(t, 1e-150)
-    for _ in range(6):  # F(T) = a T - c - d/T^2 is increasing and concave
+    # F(T) = a T - c - d/T^2 is increasing and concave; 4 steps leave at most 1.5e-7 of T
+    for _ in range(4):
         f = a * t - c - d / (t * t)
         df = a + 2.0 * d / (t * t * t)
         t = max(t - f / df, 0.25 * t)
     H = t * x_b / chord
     V = t * z_b / chord + 0.5 * w * L0
-    t_par = 0.5 * (math.hypot(H, V) + math.hypot(H, V - w * L0))
+    t_par = 0.5 * (hypot(H, V) + hypot(H, V - w * L0))
     stretched = L0 * (1.0 + min(t_par / EA, 1.0))
     r_m1, span_len = span_ratio_m1(x_b, z_b, stretched)
     if r_m1 > _CAT_SLACK:
-        hh, _, _ = solve_shc(r_m1, 4)
+        hh, _, _ = solve_shc(r_m1, 2)  # (2 steps leave at most 2e-5 of h: enough to start)
         H = w * x_b / (2.0 * hh)
         V = H * math.sinh(math.asinh(z_b / span_len) + hh)
     return H, V
