@@ -472,7 +472,7 @@ def elastic_catenary_guess(
     stretched = L0 * (1.0 + min(t_par / EA, 1.0))
     r_m1, span_len = span_ratio_m1(x_b, z_b, stretched)
     if r_m1 > _CAT_SLACK:
-        hh, _, _ = solve_shc(r_m1, 2)  # (2 steps leave at most 2e-5 of h: enough to start)
+        hh, _, _ = solve_shc(r_m1, 1)  # (1 step leaves at most 1e-5 of h: enough to start)
         H = w * x_b / (2.0 * hh)
         V = H * math.sinh(math.asinh(z_b / span_len) + hh)
     return H, V

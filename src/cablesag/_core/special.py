@@ -88,11 +88,13 @@ def solve_shc(r_m1: float, max_iter: int) -> tuple[float, bool, int]:
     within 1e-15 of its chord keeps its digits. Returns h, whether the last step was below
     1e-13 h (or the residual at rounding), and the iterations taken.
     """
-    if r_m1 < 2.0:
-        h = math.sqrt(6.0 * r_m1) / math.sqrt(1.0 + 0.15 * r_m1)
+    # start within 0.5 % of h: h^2 = 6 r (1 + a r)/(1 + b r) fitted on r_m1 <= 10 (it is the
+    # series h^2 = 6 r - 1.8 r^2 + ... for small r), three steps of h = log(2 (1 + r) h) above
+    if r_m1 < 10.0:
+        h = math.sqrt(6.0 * r_m1 * (1.0 + 0.04957828 * r_m1) / (1.0 + 0.31604914 * r_m1))
     else:
         lr = math.log(2.0 * (1.0 + r_m1))
-        h = lr + math.log(lr)
+        h = lr + math.log(lr + math.log(lr + math.log(lr)))
     target = math.log1p(r_m1)
     ok = False
     it = 0
