@@ -21,7 +21,7 @@ import numba
 import numpy as np
 
 from cablesag._core._jit import jit
-from cablesag._core.special import asinh_gap, asinhc_m1, dshc, hypot, shc, solve_shc
+from cablesag._core.special import EPS, asinh_gap, asinhc_m1, dshc, hypot, shc, solve_shc
 
 #: status codes of every kernel
 CONVERGED = 0
@@ -42,7 +42,6 @@ INVERSE_MAX_ITER = 50
 #: r - 1 of the tautest inextensible catenary represented (an unreachable length's placeholder)
 TAUT_LIMIT = 1e-15
 
-_EPS = 2.220446049250313e-16
 _NAN = math.nan
 # a caller's start whose first Newton step is larger than this (relative) is replaced by the
 # model's own start: Newton from there costs more than from the model's start
@@ -538,8 +537,8 @@ def elastic_catenary_forward(
         h, v = elastic_catenary_guess(x_b, z_b, L0, EA, w)
     half_wl = 0.5 * w * L0
     inv_ea = 1.0 / EA
-    x_tol = 8.0 * _EPS * x_b
-    l0_tol = 8.0 * _EPS * L0
+    x_tol = 8.0 * EPS * x_b
+    l0_tol = 8.0 * EPS * L0
     last = math.inf
     ok = False
     it = 0
@@ -632,7 +631,7 @@ def elastic_catenary_inverse(
         lim_c = 1.0 / abs(dc) if dc != 0.0 else math.inf
         lim_d = 0.5 * delta / abs(dd) if dd != 0.0 else math.inf
         damp = min(1.0, lim_c, lim_d)  # delta stays > 0
-        at_rounding = abs(f1) <= 4.0 * _EPS and abs(f2) <= 4.0 * _EPS * (abs(S * shc_ * g) + abs(q))
+        at_rounding = abs(f1) <= 4.0 * EPS and abs(f2) <= 4.0 * EPS * (abs(S * shc_ * g) + abs(q))
         done = at_rounding or (abs(dc) <= 1e-12 * max(1.0, abs(c)) and abs(dd) <= 1e-12)
         if not at_rounding and math.isfinite(dc) and math.isfinite(dd):
             c += damp * dc

@@ -13,7 +13,8 @@ import numpy as np
 
 from cablesag._core._jit import jit
 
-_EPS = 2.220446049250313e-16
+#: the float64 machine epsilon
+EPS = 2.220446049250313e-16
 
 
 @jit
@@ -65,18 +66,23 @@ def dshc(t: float) -> float:
 @jit
 def asinhc_m1(e: float) -> float:
     """asinh(e)/e - 1 (0 at e = 0)."""
-    if abs(e) < 2e-3:
+    if abs(e) < 0.1:  # (the direct form loses up to eps / (e^2/6) = 1.3e-13 from 0.1 on)
         e2 = e * e
-        return e2 * (-1.0 / 6.0 + e2 * (3.0 / 40.0 + e2 * (-5.0 / 112.0 + e2 * 35.0 / 1152.0)))
+        p = -143.0 / 10240.0 + e2 * 6435.0 / 557056.0
+        p = -63.0 / 2816.0 + e2 * (231.0 / 13312.0 + e2 * p)
+        return e2 * (
+            -1.0 / 6.0 + e2 * (3.0 / 40.0 + e2 * (-5.0 / 112.0 + e2 * (35.0 / 1152.0 + e2 * p)))
+        )
     return math.asinh(e) / e - 1.0
 
 
 @jit
 def asinh_gap(t: float) -> float:
     """asinh(t) - t/sqrt(1 + t^2) for t >= 0."""
-    if t < 0.02:
+    if t < 0.05:  # (the direct form loses up to 3 eps / t^2 = 2.7e-13 from 0.05 on)
         t2 = t * t
-        return t * t2 * (1.0 / 3.0 + t2 * (-3.0 / 10.0 + t2 * (15.0 / 56.0 - t2 * 35.0 / 144.0)))
+        p = -35.0 / 144.0 + t2 * (315.0 / 1408.0 - t2 * 693.0 / 3328.0)
+        return t * t2 * (1.0 / 3.0 + t2 * (-3.0 / 10.0 + t2 * (15.0 / 56.0 + t2 * p)))
     return math.asinh(t) - t / math.sqrt(1.0 + t * t)
 
 
@@ -108,7 +114,7 @@ def solve_shc(r_m1: float, max_iter: int) -> tuple[float, bool, int]:
         f = math.log1p(shc_m1(h)) - target
         step = f / d
         h_new = min(max(h - step, 0.5 * h), 2.0 * h + 1.0)
-        ok = abs(step) <= 1e-13 * h or abs(f) <= 4.0 * _EPS * target
+        ok = abs(step) <= 1e-13 * h or abs(f) <= 4.0 * EPS * target
         if math.isfinite(h_new):
             h = h_new
         if ok:
