@@ -209,7 +209,8 @@ class CableModel:
             Arrays of the broadcast shape.
         """
         xb, zb, h, ea, ww = check_inputs(x_b=x_b, z_b=z_b, H=H, EA=EA, w=w, span=True)
-        return self._inverse(xb, zb, h, ea, ww)
+        # (H is returned in the result: a copy, not the caller's array)
+        return self._inverse(xb, zb, h.copy() if h is H else h, ea, ww)
 
     def inverse_unchecked(
         self, x_b: FloatArray, z_b: FloatArray, H: FloatArray, EA: FloatArray, w: FloatArray
@@ -374,9 +375,13 @@ def check_inputs(*, span: bool, **values: ArrayLike) -> list[FloatArray]:
     except ValueError:
         broadcast(**arrays)  # raises the error that names every shape
         raise
-    # fresh C-contiguous copies of one shape: what the core's batch kernels take, flattened
+    # writable C-contiguous arrays of one shape, what the core's batch kernels take flattened
+    # (and only read): the callers' own where they are (a read-only array would make numba
+    # compile the kernel again for its type)
     return [
-        np.array(a, dtype=np.float64) if a.shape == shape else np.full(shape, a, dtype=np.float64)
+        a
+        if a.shape == shape and a.flags.c_contiguous and a.flags.writeable
+        else np.array(np.broadcast_to(a, shape), dtype=np.float64)
         for a in arrays.values()
     ]
 
