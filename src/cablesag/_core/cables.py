@@ -109,7 +109,7 @@ def elastic_forward(
         k_xz,
         kl * sn * sn + kt * cs * cs,
         0,
-        0,
+        CONVERGED,
     )
 
 
