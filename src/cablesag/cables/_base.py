@@ -381,7 +381,7 @@ def check_inputs(*, span: bool, **values: ArrayLike) -> list[FloatArray]:
     return [
         a
         if a.shape == shape and a.flags.c_contiguous and a.flags.writeable
-        else np.array(np.broadcast_to(a, shape), dtype=np.float64)
+        else np.full(shape, a, dtype=np.float64)  # (broadcasts a, into a fresh array)
         for a in arrays.values()
     ]
 
