@@ -22,13 +22,14 @@ from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
-from numba.core import config
+from numba.core import config as _numba_config
 
 __all__ = ["cache_dir", "jit"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 _HERE = Path(__file__).resolve().parent
+_CONFIG: Any = _numba_config  # (numba's settings module: its attributes are made at import)
 
 
 def _source_key() -> str:
@@ -63,13 +64,12 @@ def cache_dir() -> Path:
 def _cache_location() -> Iterator[None]:
     """numba's cache folder set to ours while a kernel's cache is made, then restored (the
     folder is fixed when the cache is made: a user's own numba code keeps its settings)."""
-    settings: Any = config  # numba's typed stubs do not list its run-time settings
-    saved = settings.CACHE_DIR
-    settings.CACHE_DIR = str(_CACHE_DIR)
+    saved = _CONFIG.CACHE_DIR
+    _CONFIG.CACHE_DIR = str(_CACHE_DIR)
     try:
         yield
     finally:
-        settings.CACHE_DIR = saved
+        _CONFIG.CACHE_DIR = saved
 
 
 def jit(func: F | None = None, *, parallel: bool = False) -> Any:
