@@ -27,8 +27,14 @@ T = TypeVar("T")
 CHUNK = 1024
 
 
+class BroadcastError(ValueError):
+    """The batch shapes of several inputs do not broadcast together."""
+
+
 def flat_rows(
     named: dict[str, tuple[np.ndarray, int]],
+    *,
+    before: Callable[[int], None] | None = None,
 ) -> tuple[tuple[int, ...], list[np.ndarray]]:
     """Broadcast the batch axes of several inputs and flatten each to 1 or n rows.
 
@@ -36,6 +42,8 @@ def flat_rows(
     ----------
     named : dict of str to (array, int)
         Each input and the number of its trailing (non-batch) axes, by name (for the error).
+    before : callable, optional
+        Called with the batch size n before any input is copied to it (a size check).
 
     Returns
     -------
@@ -47,7 +55,7 @@ def flat_rows(
 
     Raises
     ------
-    ValueError
+    BroadcastError
         If the batch shapes do not broadcast, naming every input and its batch shape.
     """
     own = [a.shape[: a.ndim - t] for a, t in named.values()]
@@ -57,8 +65,10 @@ def flat_rows(
             batch = np.broadcast_shapes(*own)
         except ValueError as exc:
             listed = ", ".join(f"{k} batch {v}" for k, v in zip(named, own, strict=True))
-            raise ValueError(f"inputs do not broadcast together: {listed}") from exc
+            raise BroadcastError(f"inputs do not broadcast together: {listed}") from exc
     n = math.prod(batch)
+    if before is not None:
+        before(n)
     out = []
     for (a, t), shape in zip(named.values(), own, strict=True):
         tail = a.shape[a.ndim - t :]

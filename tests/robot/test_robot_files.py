@@ -34,7 +34,7 @@ def _set_in_cable(text: str, index: int, line: str) -> str:
     return "[[cables]]".join(parts)
 
 
-@pytest.mark.parametrize("name", ["cogiro", "fast"])
+@pytest.mark.parametrize("name", ["cogiro", "cogiro-pulleys", "fast"])
 def test_builtin_round_trip(tmp_path, name):
     robot = load_robot(name)
     again = load_robot(save_robot(robot, tmp_path / f"{name}.toml"))
@@ -184,7 +184,9 @@ def test_errors_name_the_path_given(tmp_path, cogiro_text):
 
 
 def test_unknown_name_and_wrong_suffix_are_refused(tmp_path):
-    with pytest.raises(ValueError, match=r"'cogirro' is neither a built-in robot \(cogiro, fast\)"):
+    with pytest.raises(
+        ValueError, match=r"'cogirro' is neither a built-in robot \(cogiro, cogiro-pulleys, fast\)"
+    ):
         load_robot("cogirro")
     path = _write(tmp_path, "name = 1", "robot.yaml")
     with pytest.raises(
@@ -199,3 +201,29 @@ def test_load_robot_overrides_are_validated():
     assert robot.mass == 210.0
     with pytest.raises(ValueError, match=r"w\[0\] must be >= 0"):
         load_robot("cogiro", w=-1.0)
+
+
+def test_duplicate_cable_names_are_refused(tmp_path, cogiro_text):
+    # issue 13: two cables of the same name were accepted
+    text = cogiro_text.replace('name = "cable 2"', 'name = "cable 1"', 1)
+    with pytest.raises(
+        ValueError, match=r"cables\[1\]\.name must be unique, but cable 0 has the same name"
+    ):
+        load_robot(_write(tmp_path, text))
+
+
+def test_a_file_that_is_not_utf8_is_refused_naming_the_file(tmp_path, cogiro_text):
+    path = tmp_path / "latin.toml"
+    path.write_bytes(cogiro_text.replace("CoGiRo", "CoGiRo \u00e9", 1).encode("latin-1"))
+    with pytest.raises(ValueError, match=r"latin\.toml: a robot file must be UTF-8 text, but "):
+        load_robot(path)
+
+
+def test_more_cables_than_the_limit_are_refused_before_parsing(tmp_path, cogiro_text):
+    from cablesag.robot.description import MAX_CABLES
+
+    head, _, cable = cogiro_text.partition("[[cables]]")
+    cable = "[[cables]]" + cable.split("[[cables]]")[0]
+    text = head + cable.replace('name = "cable 1"\n', "") * (MAX_CABLES + 1)
+    with pytest.raises(ValueError, match=rf"holds {MAX_CABLES + 1} \[\[cables\]\] tables, more "):
+        load_robot(_write(tmp_path, text))

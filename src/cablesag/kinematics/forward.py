@@ -28,14 +28,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
 from cablesag._core import geometry as core_geometry
+from cablesag._core.cables import elastic_catenary_forward_batch
+from cablesag._sizes import check_forward
 from cablesag._validation import (
     FloatArray,
     as_float_array,
     check_choice,
     require_positive,
     require_shape,
+    total_mass,
 )
-from cablesag.cables.elastic_catenary import _forward_kernel
 
 __all__ = [
     "REASONS",
@@ -423,18 +425,14 @@ class _Equations:
             t_l = np.where(c > 0, t / L, -1.0)
             H0 = t_l * x_b
             V0 = t_l * z_b + 0.5 * self.w * L0
-        H0, V0 = H0.reshape(-1), V0.reshape(-1)
-        H, V, *k, _, status = _forward_kernel(
-            x_b.reshape(-1),
-            z_b.reshape(-1),
-            L0.reshape(-1),
-            EA,
-            w,
-            H0,
-            V0,
-            tol=self.cable_tol,
-            max_iter=_CABLE_MAX_ITER,
+        values, counts = elastic_catenary_forward_batch(
+            *(np.ascontiguousarray(a).reshape(-1) for a in (x_b, z_b, L0, EA, w, H0, V0)),
+            self.cable_tol,
+            _CABLE_MAX_ITER,
         )
+        H, V = values[0], values[1]
+        k = list(values[4:])
+        status = counts[1]
         finite = np.isfinite(H + V)
         ok = np.logical_and.reduce(((status == 0) & finite).reshape(shape), axis=-1)
         if np.count_nonzero(finite) < finite.size:
@@ -539,6 +537,7 @@ def _batch_scalars(name: str, value: ArrayLike, batch: tuple[int, ...], unit: st
 
 
 def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
+    robot.require_point_model("forward_statics")
     arr = as_float_array("L0", L0, unit="m")
     m = int(np.asarray(robot.anchors).shape[0])
     if arr.ndim == 0 or arr.shape[-1] != m:
@@ -546,6 +545,7 @@ def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
             f"L0 must have shape (..., {m}): one unstrained length per cable of robot "
             f"{robot.name!r}, got shape {arr.shape}"
         )
+    check_forward(arr.size // m, m)
     return require_positive("L0", arr, unit="m")
 
 
@@ -869,11 +869,11 @@ def forward_statics(
     batch = L0_arr.shape[:-1]
     m = L0_arr.shape[-1]
     n = int(np.prod(batch, dtype=np.int64))
-    if not (isinstance(tol, int | float) and np.isfinite(tol) and tol > 0):
+    if as_float_array("tol", tol).ndim != 0 or not tol > 0:
         raise ValueError(f"tol must be a finite number > 0 [-], got {tol!r}")
     if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
         raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
-    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    mass_flat = _batch_scalars("mass", total_mass(robot, mass), batch, "kg")
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )
@@ -976,8 +976,6 @@ def _result(
     stable = finite & (np.linalg.eigvalsh(scaled)[:, 0] > -1e-9)
     tA, tB = state.tension_A, state.tension_B
     EA = np.asarray(robot.EA, dtype=float)
-    tmin = np.asarray(robot.tension_min, dtype=float)
-    tmax = np.asarray(robot.tension_max, dtype=float)
     names = np.array(REASONS)
 
     def shape(a: NDArray[Any], *tail: int) -> NDArray[Any]:
@@ -1004,7 +1002,7 @@ def _result(
         tension_A=shape(tA, m),
         tension_B=shape(tB, m),
         strain=shape(np.maximum(tA, tB) / EA, m),
-        within_limits=shape((np.minimum(tA, tB) >= tmin) & (np.maximum(tA, tB) <= tmax), m),
+        within_limits=shape(robot.within_limits(tA, tB), m),
         stiffness=shape(K, 6, 6),
         stable=shape(stable),
         L0=shape(eqs.L0, m),
@@ -1078,6 +1076,7 @@ def platform_stiffness(
         ) from exc
     m = L0_arr.shape[-1]
     n = int(np.prod(batch, dtype=np.int64))
+    check_forward(n, m)
     L0_flat = np.broadcast_to(L0_arr, (*batch, m)).reshape(n, m)
     q = np.concatenate(
         [
@@ -1086,7 +1085,7 @@ def platform_stiffness(
         ],
         axis=-1,
     )
-    mass_flat = _batch_scalars("mass", robot.mass if mass is None else mass, batch, "kg")
+    mass_flat = _batch_scalars("mass", total_mass(robot, mass), batch, "kg")
     applied_flat = (
         None if applied is None else _batch_vectors("applied", applied, batch, 6, "N, N m")
     )

@@ -30,6 +30,7 @@ since that is where the simplified models lose accuracy (Sec. IV).
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -39,8 +40,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import _batching, cables
-from cablesag._validation import FloatArray, check_choice
-from cablesag.cables import hefty as _hefty
+from cablesag._validation import FloatArray, as_float_array, check_choice
+from cablesag.cables import hefty
+from cablesag.robot.description import tensions_within_limits
 from cablesag.statics import analysis as static_analysis
 from cablesag.statics.analysis import StaticsResult
 
@@ -99,9 +101,16 @@ class InverseKinematicsResult:
     nu_max, eta_max : ndarray, shape (...)
         Maxima of ``nu`` and ``eta`` over the cables (eq. 35, 36) [-].
     feasible : ndarray of bool, shape (...)
-        The static analysis found forces within the bounds, and the model's inverse converged.
+        The static analysis found forces within the bounds, and the model's inverse converged
+        inside the model's domain at every cable.
     reason : ndarray of str, shape (...)
         Empty where feasible, else why not.
+    within_limits : ndarray of bool, shape (...)
+        Both end tensions of every cable, ``tension_A`` and ``tension_B`` of this model, lie
+        within the robot's ``[tension_min, tension_max]`` (``statics.lower``, ``.upper``;
+        `Robot.within_limits`); False where infeasible.  With ``bounds="H"`` (eq. 24, the
+        default) the limits bound ``H``, so a feasible pose may still have an end tension
+        above ``tension_max``.  Computed when first read.
     statics : StaticsResult
         The static analysis that fed this model (its bounds, residual, pose and geometry).
     """
@@ -120,6 +129,14 @@ class InverseKinematicsResult:
     feasible: np.ndarray
     reason: np.ndarray
     statics: StaticsResult
+
+    @functools.cached_property
+    def within_limits(self) -> np.ndarray:
+        # the statics' lower and upper are the robot's tension limits, in every analysis
+        inside = tensions_within_limits(
+            self.tension_A, self.tension_B, self.statics.lower, self.statics.upper
+        )
+        return np.logical_and.reduce(inside, axis=-1)
 
 
 class InverseKinematicsSet(Mapping[str, InverseKinematicsResult]):
@@ -276,15 +293,15 @@ class _Block:
         they share their intermediates)."""
         model = cables.model(name)
         if self.checked:
-            if isinstance(model, _hefty.Hefty):
+            if isinstance(model, hefty.Hefty):
                 cache = self.hefty
                 if model.order not in cache:
                     orders = {int(n.removeprefix("hefty-r")) for n in wanted if n in _HEFTY}
                     orders.add(model.order)
                     x_b, z_b, H, EA, w = self.args
-                    cache.update(_hefty._inverse_orders(x_b, z_b, H, EA, w, tuple(sorted(orders))))
+                    cache.update(hefty.inverse_orders(x_b, z_b, H, EA, w, orders))
                 return cache[model.order]
-            return model._inverse(*self.args)
+            return model.inverse_unchecked(*self.args)
         x_b, z_b, H, _, _ = self.args
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
@@ -298,12 +315,13 @@ class _Lengths:
     tension_A: FloatArray
     tension_B: FloatArray
     converged: np.ndarray | None  # (n,); None: every pose converged
+    status: np.ndarray | None  # (n, m) the model's status per cable, where some cable failed
 
     @classmethod
     def empty(cls, n: int, m: int) -> _Lengths:
         """NaN everywhere (the poses no model solves keep it), converged everywhere."""
         L0, V, tension_A, tension_B = np.full((4, n, m), np.nan)
-        return cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool))
+        return cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool), None)
 
     @classmethod
     def of(cls, r: cables.InverseResult) -> _Lengths:
@@ -311,12 +329,14 @@ class _Lengths:
         models' arrays, which they may share, e.g. the hefty orders' V)."""
         conv = np.asarray(r.converged, dtype=bool)
         f64 = np.float64
+        fine = bool(conv.all())
         return cls(
             np.asarray(r.L0, dtype=f64),
             np.asarray(r.V, dtype=f64),
             np.asarray(r.tension_A, dtype=f64),
             np.asarray(r.tension_B, dtype=f64),
-            None if conv.all() else np.asarray(conv.all(axis=-1)),
+            None if fine else np.asarray(conv.all(axis=-1)),
+            None if fine else np.asarray(r.status),
         )
 
     def fill(self, start: int, stop: int, block: _Block, r: cables.InverseResult) -> None:
@@ -325,15 +345,14 @@ class _Lengths:
         assert self.converged is not None  # (made by `empty`)
         fields = (self.L0, self.V, self.tension_A, self.tension_B)
         values = (r.L0, r.V, r.tension_A, r.tension_B)
-        if block.everywhere:
-            for arr, value in zip(fields, values, strict=True):
-                arr[start:stop] = value
-            self.converged[start:stop] = conv
-            return
-        idx = start + np.flatnonzero(block.ok)
+        rows = slice(start, stop) if block.everywhere else start + np.flatnonzero(block.ok)
         for arr, value in zip(fields, values, strict=True):
-            arr[idx] = value
-        self.converged[idx] = conv
+            arr[rows] = value
+        self.converged[rows] = conv
+        if not conv.all():
+            if self.status is None:
+                self.status = np.full(self.L0.shape, cables.CONVERGED)
+            self.status[rows] = r.status
 
 
 def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematicsResult:
@@ -350,15 +369,24 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
     )
     feasible = statics.feasible
     reason = statics.reason
-    converged = lengths.converged
-    if converged is not None and not converged.all():
+    converged, status = lengths.converged, lengths.status
+    if converged is not None and status is not None and not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged.reshape(shape)
         L0, V, tA, tB = (np.where(bad[..., None], np.nan, a) for a in (L0, V, tA, tB))
         feasible = feasible & ~bad
-        text = reason.astype(object)  # a copy, wide enough for any text
-        text[bad] = f"the {name} inverse did not converge"
-        reason = text.astype(str)
+        text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
+        codes = status.reshape(-1, status.shape[-1])
+        for i in np.flatnonzero(bad.reshape(-1)):
+            j = int(np.flatnonzero(codes[i] != cables.CONVERGED)[0])
+            code = int(codes[i, j])
+            text[i] = (
+                f"the {name} inverse did not converge"
+                if code == cables.MAX_ITER
+                else f"the {name} inverse has no valid answer at cable {j}: "
+                f"{cables.STATUS_MESSAGES[code]}"
+            )
+        reason = text.astype(str).reshape(shape)
     eta = np.maximum(tA, tB)
     eta /= feed.robot.EA
     fields = dict(
@@ -414,10 +442,10 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
 
 
 def _threshold(name: str, value: float) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}") from exc
+    arr = as_float_array(name, value, finite=False)
+    if arr.ndim != 0:
+        raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
+    out = float(arr)
     if not out >= 0:
         raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
     return out
@@ -462,7 +490,11 @@ def inverse_kinematics(
         Wrench applied to the platform besides gravity: force [N] and moment about the
         platform origin [N m], world frame.
     bounds : {"H", "tension_B"}
-        Quantity bounded by the tension limits in the simplified and exact analyses.
+        Quantity bounded by the tension limits in the simplified and exact analyses: ``"H"``
+        (eq. 24, the paper's choice, kept for its studies) bounds the horizontal component,
+        so an end tension ``sqrt(H^2 + V^2)`` may pass ``tension_max`` at a feasible pose;
+        ``"tension_B"`` bounds the tension at B.  Either way ``within_limits`` says whether
+        both end tensions are within the limits.
     nu_warn : float
         Warn when nu_max passes this [-] (``math.inf``: never).
     eta_warn : float

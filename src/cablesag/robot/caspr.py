@@ -3,11 +3,14 @@
 CASPR (Cable-robot Analysis and Simulation Platform for Research, BSD-3-Clause) describes a
 robot by its rigid bodies and its cables. Only single-platform models are read: one
 ``link_rigid`` with a ``SPATIAL_EULER_XYZ`` joint, each cable running from the base (link 0) to
-the platform (link 1). CASPR's cables are ideal, so the user gives EA and w.
+the platform (link 1), or over a swivel pulley (``base_rotating_pulley``: its fixed entry point
+becomes the anchor, with its radius and entry vector) to the platform. CASPR's cables are ideal,
+so the user gives EA and w.
 """
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, cast
@@ -52,9 +55,29 @@ def _parse(path: Path) -> ET.Element:
     try:
         return ET.parse(path).getroot()
     except ET.ParseError as exc:
-        raise ValueError(f"{path.name}: not valid XML: {exc}") from exc
+        raise ValueError(f"{path.name}: not valid XML: {exc}{_encoding_hint(path)}") from exc
     except OSError as exc:
         raise ValueError(f"{path}: cannot read: {exc.strerror}") from exc
+
+
+def _encoding_hint(path: Path) -> str:
+    """Why a file that fails to parse may do so: bytes that are not UTF-8 in a UTF-8 file."""
+    try:
+        raw = path.read_bytes()
+    except OSError:  # pragma: no cover - it was just read
+        return ""
+    declared = re.match(rb"<\?xml[^>]*encoding=[\"']([A-Za-z0-9._-]+)", raw)
+    if declared is not None and declared.group(1).lower() not in (b"utf-8", b"utf8"):
+        return ""
+    try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        return (
+            f" (byte {raw[exc.start]:#04x} on line {line} is not UTF-8, the file's encoding: "
+            "save it as UTF-8)"
+        )
+    return ""
 
 
 def _text(source: str, elem: ET.Element | None, where: str) -> str:
@@ -146,6 +169,19 @@ def _platform(bodies: Path) -> dict[str, Any]:
     }
 
 
+def _pulley(source: str, pulley: ET.Element, where: str) -> tuple[np.ndarray, float, list[float]]:
+    """A ``base_rotating_pulley``: its fixed entry point [m], radius [m] and entry vector."""
+    values = [
+        _numbers(source, _text(source, pulley.find(tag), f"{where}.{tag}"), f"{where}.{tag}", n, u)
+        for tag, n, u in (
+            ("fixed_location", 3, "m"),
+            ("pulley_radius", 1, "m"),
+            ("cable_entry_vector", 3, "-"),
+        )
+    ]
+    return np.array(values[0]), values[1][0], values[2]
+
+
 def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, Any]:
     src = cables.name
     root = _parse(cables)
@@ -157,12 +193,32 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
         raise ValueError(
             f"{src}: cable_set {wanted!r} not found; the file has {', '.join(map(repr, ids))}"
         )
-    names, anchors, attachments, fmin, fmax = [], [], [], [], []
+    names: list[str] = []
+    anchors, attachments, fmin, fmax = [], [], [], []
+    radii: list[float] = []
+    entries: list[list[float]] = []
+    any_pulley = False
     for i, cable in enumerate(c for c in chosen[0] if c.tag.startswith("cable_")):
         name = cable.get("name", f"cable {i + 1}")
         where = f"cable_set {wanted!r}, cable {i} ({name!r})"
         points = cable.findall("./attachments/attachment")
-        if len(points) != 2:
+        pulleys = cable.findall("./attachments/base_rotating_pulley")
+        unread = sorted(
+            {e.tag for e in cable.findall("./attachments/*")}
+            - {"attachment", "base_rotating_pulley"}
+        )
+        if unread:
+            raise ValueError(
+                f"{src}: {where}: attachments holds {unread[0]!r}, which cablesag does not read "
+                f"(it reads attachment and base_rotating_pulley)"
+            )
+        if pulleys and (len(pulleys) != 1 or len(points) != 1):
+            raise ValueError(
+                f"{src}: {where}: with a base_rotating_pulley, attachments must hold that pulley "
+                f"and 1 attachment point (platform), got {len(pulleys)} pulleys and "
+                f"{len(points)} attachment points"
+            )
+        if not pulleys and len(points) != 2:
             raise ValueError(
                 f"{src}: {where}: attachments must hold 2 attachment points (base and "
                 f"platform), got {len(points)}"
@@ -179,11 +235,22 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
             by_link[int(link_text)] = np.array(
                 _numbers(src, loc, f"{where}: attachment.location", 3, "m")
             )
+        radius, entry = 0.0, [0.0, 0.0, 1.0]  # no pulley (the entry is then not used)
+        if pulleys:
+            if 1 not in by_link:
+                raise ValueError(
+                    f"{src}: {where}: with a base_rotating_pulley, the attachment must be on "
+                    f"link 1 (platform), got link 0"
+                )
+            by_link[0], radius, entry = _pulley(src, pulleys[0], f"{where}: base_rotating_pulley")
+            any_pulley = True
         if set(by_link) != {0, 1}:
             raise ValueError(
                 f"{src}: {where}: needs one attachment on link 0 (base) and one on link 1 "
                 f"(platform), got links {sorted(by_link)}"
             )
+        radii.append(radius)
+        entries.append(entry)
         reference = cable.get("attachment_reference", "joint")
         b = by_link[1]
         if reference == "com":
@@ -205,6 +272,11 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
                     "N",
                 )[0]
             )
+        if name in names:
+            raise ValueError(
+                f"{src}: {where}: cable names must be unique, but cable {names.index(name)} "
+                f"of the set is also named {name!r}"
+            )
         names.append(name)
         anchors.append(by_link[0])
         attachments.append(b)
@@ -219,6 +291,7 @@ def _cables(cables: Path, cable_set: str | None, com: np.ndarray) -> dict[str, A
         "attachments": np.array(attachments),
         "tension_min": np.array(fmin),
         "tension_max": np.array(fmax),
+        "pulleys": (np.array(radii), np.array(entries)) if any_pulley else None,
     }
 
 
@@ -275,7 +348,7 @@ def load_caspr(
         )
     stem = bodies.name[: -len("_bodies.xml")]
     try:
-        return Robot(
+        robot = Robot(
             name=name or stem.lower(),
             anchors=data["anchors"],
             attachments=data["attachments"],
@@ -299,8 +372,15 @@ def load_caspr(
                 f"Imported from the CASPR model {stem} ({bodies.name}, {cables.name}, link "
                 f"{platform['link_name']!r}, cable set {data['set']!r}); cable EA and w given "
                 f"by the user."
+                + (
+                    ""
+                    if data["pulleys"] is None
+                    else " Swivel pulleys (base_rotating_pulley): the anchors are their fixed "
+                    "entry points."
+                )
             ),
         )
+        return robot if data["pulleys"] is None else robot.with_pulleys(*data["pulleys"])
     except RobotFieldError as exc:
         raise ValueError(f"{cables.name} / {bodies.name}: {exc}") from exc
     except (TypeError, ValueError) as exc:

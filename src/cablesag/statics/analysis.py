@@ -45,12 +45,14 @@ from numpy.typing import ArrayLike
 from cablesag import _batching, cables
 from cablesag._core import distribution as core_distribution
 from cablesag._core import statics as core
+from cablesag._core.cables import elastic_catenary_dV_dH_batch
+from cablesag._sizes import check_poses
 from cablesag._validation import (
     FloatArray,
     as_float_array,
     check_choice,
-    require_positive,
     require_shape,
+    total_mass,
 )
 from cablesag.geometry import on_exit_point_message, wrench_matrix
 from cablesag.statics import distribution
@@ -250,6 +252,7 @@ def prepare_poses(
     applied: ArrayLike | None,
 ) -> Poses:
     """Validate a public call's poses once (the rest runs without checks) and flatten them."""
+    robot.require_point_model("tension_distribution and inverse_kinematics")
     if (com is None) == (position is None):
         raise ValueError(
             "give exactly one of com (centre of mass [m]) or position (platform origin [m]), "
@@ -258,18 +261,13 @@ def prepare_poses(
     given, value = ("com", com) if com is not None else ("position", position)
     assert value is not None
     point = _vector3(given, value, "m")
-    # The defaults need no checks (one pose costs tens of microseconds in numpy calls).
+    # The default orientation needs no checks (one pose costs tens of microseconds in numpy
+    # calls).
     if type(euler) is tuple and euler == (0.0, 0.0, 0.0):
         angles = _NO_ROTATION
     else:
         angles = _vector3("euler", euler, "rad")
-    if mass is None:
-        mass_arr = np.asarray(float(robot.mass))
-    elif isinstance(mass, float | int) and not isinstance(mass, bool) and 0 < mass < math.inf:
-        mass_arr = np.asarray(float(mass))
-    else:
-        mass_arr = require_positive("mass", as_float_array("mass", mass, unit="kg"), unit="kg")
-    weight = -robot.gravity * mass_arr
+    weight = -robot.gravity * total_mass(robot, mass)
     if applied is not None:
         wrench = as_float_array("applied", applied, unit="N, N m")
         require_shape("applied", wrench, (6,), what="force [N] and moment [N m]")
@@ -285,8 +283,11 @@ def prepare_poses(
         "applied": (wrench, 1),
     }
     try:
-        shape, (point, angles, weight, wrench) = _batching.flat_rows(named)
-    except ValueError as exc:
+        # the size is checked before a broadcast input is copied to the batch's size
+        shape, (point, angles, weight, wrench) = _batching.flat_rows(
+            named, before=lambda n: check_poses(n, robot.m)
+        )
+    except _batching.BroadcastError as exc:
         listed = ", ".join(
             f"{k} batch {a.shape[: a.ndim - t]}"
             for k, (a, t) in named.items()
@@ -578,7 +579,8 @@ def elastic_catenary_dV_dH(
     """Derivative dV/dH of the elastic-catenary inverse at a fixed cable span.
 
     From the implicit derivatives of Irvine's equations for (x_b, z_b) in (H, V, L0): holding
-    x_b and z_b fixed, ``[x_V x_L0; z_V z_L0] [dV; dL0] = -[x_H; z_H] dH``.
+    x_b and z_b fixed, ``[x_V x_L0; z_V z_L0] [dV; dL0] = -[x_H; z_H] dH`` (the compiled
+    core's ``elastic_catenary_dV_dH``, on the stable forms of ``cables.irvine``).
 
     Parameters
     ----------
@@ -591,27 +593,16 @@ def elastic_catenary_dV_dH(
     EA : array_like
         Axial stiffness [N].
     w : array_like
-        Weight per unit unstrained length [N/m], > 0.
+        Weight per unit unstrained length [N/m], >= 0.
 
     Returns
     -------
     ndarray
         dV/dH [-], broadcast shape of the inputs.
     """
-    H, V, L0, EA, w = (np.asarray(v, dtype=np.float64) for v in (H, V, L0, EA, w))
-    a = V / H
-    b = (V - w * L0) / H
-    sa = np.sqrt(1.0 + a * a)
-    sb = np.sqrt(1.0 + b * b)
-    # x_H, x_V, x_L0 and z_H, z_V, z_L0: partials of the span and height of B.
-    x_H = L0 / EA + (np.arcsinh(a) - np.arcsinh(b) - a / sa + b / sb) / w
-    x_V = (1.0 / sa - 1.0 / sb) / w
-    x_L = H / EA + 1.0 / sb
-    z_H = x_V
-    z_V = (a / sa - b / sb) / w + L0 / EA
-    z_L = b / sb + (V - w * L0) / EA
-    det = x_V * z_L - x_L * z_V
-    return -(z_L * x_H - x_L * z_H) / det
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (H, V, L0, EA, w)))
+    flat = (np.ascontiguousarray(a).reshape(-1) for a in arrays)
+    return elastic_catenary_dV_dH_batch(*flat).reshape(arrays[0].shape)
 
 
 def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -842,8 +833,10 @@ def tension_distribution(
         platform origin [N m], world frame.
     bounds : {"H", "tension_B"}
         Quantity bounded by the robot's tension limits in the simplified and exact analyses:
-        the horizontal component (eq. 24) or the tension at B.  The massless analysis bounds
-        the tension.
+        the horizontal component (eq. 24, the paper's choice: the end tensions are larger and
+        may pass ``tension_max`` at a feasible pose) or the tension at B (the tension at A may
+        still pass it); ``Robot.within_limits(r.tension_A, r.tension_B)`` checks both ends.
+        The massless analysis bounds the tension.
 
     Returns
     -------

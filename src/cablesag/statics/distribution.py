@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cablesag import _batching
 from cablesag._core import distribution as core
+from cablesag._sizes import check_distribution
 from cablesag._validation import FloatArray, as_float_array, check_choice, require_shape
 
 __all__ = [
@@ -223,10 +224,12 @@ def _prepare(
         arr = arr.reshape(1) if arr.ndim == 0 else arr
         bounds.append(np.broadcast_to(arr, (*arr.shape[:-1], m)))
     try:
+        # the size is checked before a broadcast input is copied to the batch's size
         batch, (Wb, fb, lob, upb) = _batching.flat_rows(
-            {"W": (Wa, 2), "f": (fa, 1), "lower": (bounds[0], 1), "upper": (bounds[1], 1)}
+            {"W": (Wa, 2), "f": (fa, 1), "lower": (bounds[0], 1), "upper": (bounds[1], 1)},
+            before=lambda size: check_distribution(size, m),
         )
-    except ValueError as exc:
+    except _batching.BroadcastError as exc:
         raise ValueError(
             f"batch shapes do not broadcast together: W {Wa.shape}, f {fa.shape}, "
             f"lower {lo.shape}, upper {up.shape}"

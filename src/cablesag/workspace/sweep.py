@@ -21,6 +21,7 @@ which suffices because the set of wrenches the cables can balance at a pose is c
 from __future__ import annotations
 
 import itertools
+import math
 import os
 from collections import deque
 from collections.abc import Mapping
@@ -32,12 +33,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cablesag import geometry
+from cablesag._sizes import check_sweep
 from cablesag._validation import (
     FloatArray,
     as_float_array,
     check_choice,
     require_positive,
     require_shape,
+    total_mass,
 )
 from cablesag.workspace import kernel
 from cablesag.workspace._progress import ProgressLike, progress_reporter
@@ -168,16 +171,32 @@ def _sweep(
     progress: ProgressLike,
     description: str,
     workers: int | None,
+    count: bool = False,
 ) -> dict[str, np.ndarray]:
-    """Run `evaluate_chunk` over every point, in process or on a Dask cluster."""
+    """Run `evaluate_chunk` over every point, in process or on a Dask cluster.
+
+    Returns the results per point or, with ``count``, only the number of points in each
+    region (0-d int arrays), so that a sweep that only counts holds no per-point array.
+    """
     total = source.size if isinstance(source, Grid) else source.shape[0]
     out: dict[str, np.ndarray] = {}
-    for key in req.keys:
-        out[key] = np.zeros(total, dtype=bool)
-        if req.margins:
-            out[f"{key}:margin"] = np.zeros(total)
+    if count:
+        out = {key: np.zeros((), dtype=np.int64) for key in req.keys}
+    else:
+        for key in req.keys:
+            out[key] = np.zeros(total, dtype=bool)
+            if req.margins:
+                out[f"{key}:margin"] = np.zeros(total)
     if total == 0:
         return out
+
+    def put(start: int, stop: int, part: dict[str, np.ndarray]) -> None:
+        for key, value in part.items():
+            if count:
+                out[key] += np.count_nonzero(value)
+            else:
+                out[key][start:stop] = value
+
     with progress_reporter(progress, total, description) as advance:
         if scheduler is not None:
             from cablesag.workspace import cluster
@@ -186,11 +205,11 @@ def _sweep(
             n_chunks = -(-total // CHUNK_SIZE)
             size = CHUNK_SIZE * max(1, min(TASK_CHUNKS, n_chunks // 16))
             for start, stop, part in cluster.map_ranges(robot, req, source, total, size, scheduler):
-                for key, value in part.items():
-                    out[key][start:stop] = value
+                put(start, stop, part)
                 advance(stop - start)
             return out
-        ranges = [(a, min(a + CHUNK_SIZE, total)) for a in range(0, total, CHUNK_SIZE)]
+        # lazily: a sweep that only counts may have more chunks than a list should hold
+        ranges = ((a, min(a + CHUNK_SIZE, total)) for a in range(0, total, CHUNK_SIZE))
 
         def run(bounds: tuple[int, int]) -> dict[str, np.ndarray]:
             a, b = bounds
@@ -198,11 +217,10 @@ def _sweep(
             return evaluate_chunk(robot, req, com)
 
         def store(bounds: tuple[int, int], part: dict[str, np.ndarray]) -> None:
-            for key, value in part.items():
-                out[key][bounds[0] : bounds[1]] = value
+            put(bounds[0], bounds[1], part)
             advance(bounds[1] - bounds[0])
 
-        n_workers = _workers(workers, len(ranges))
+        n_workers = _workers(workers, -(-total // CHUNK_SIZE))
         if n_workers == 1:
             for bounds in ranges:
                 store(bounds, run(bounds))
@@ -277,6 +295,7 @@ def _requirements(
     margins: bool,
     nu_min_sweep: tuple[float, ...] = (),
 ) -> Requirements:
+    robot.require_point_model("the workspace sweeps")
     if getattr(robot, "dof", 6) != 6:
         raise ValueError(f"the workspace sweeps need a 6-DOF robot, got dof={robot.dof}")
     m = robot.anchors.shape[0]
@@ -285,10 +304,12 @@ def _requirements(
             f"the workspace sweeps handle 6 to 8 cables (up to 2 degrees of redundancy), "
             f"got a robot with {m} cables"
         )
-    mass_value = robot.mass if mass is None else _positive_or_none("mass", mass, "kg")
+    mass_value = total_mass(robot, mass)
+    if mass_value.ndim != 0:
+        raise ValueError(f"mass must be one number [kg], got shape {mass_value.shape}")
     return Requirements(
         euler=_orientations(euler),
-        mass=float(mass_value),  # type: ignore[arg-type]
+        mass=float(mass_value),
         wrenches=_wrench_vertices(wrench_box),
         nu_min=_positive_or_none("nu_min", nu_min),
         eta_max=_positive_or_none("eta_max", eta_max),
@@ -346,8 +367,12 @@ def wrench_feasible(
         Lower and upper extra wrench [N, N m] (force, then moment about the platform origin)
         the cables must also balance on top of the weight; checked at the box vertices.
     scheduler : str or distributed.Client, optional
-        Run on Dask: a scheduler address (``"tcp://host:8786"``), ``"local"`` for a
-        LocalCluster on this machine, or a ``distributed.Client``.  Same result as in process.
+        Run on Dask: a scheduler address (``"tcp://host:8786"``, which must answer within
+        ``cluster.CONNECT_TIMEOUT`` = 20 s, else a ValueError), ``"local"`` for a
+        LocalCluster on this machine, or a ``distributed.Client``.  Same result as in process;
+        a sweep that loses every worker raises ``cluster.ClusterError``.  The LocalCluster's
+        worker processes import the main script again: a script using ``"local"`` must run
+        the sweep under ``if __name__ == "__main__":`` (refused otherwise, naming the line).
     workers : int, optional
         Threads of the in-process sweep (default one per core); ignored with ``scheduler``.
     progress : bool, rich.progress.Progress or callable
@@ -385,6 +410,7 @@ def wrench_feasible(
         keys=(key,),
         margins=False,
     )
+    check_sweep(math.prod(pts.shape[:-1]), len(req.keys), req.margins)
     flat = np.ascontiguousarray(pts.reshape(-1, 3))
     out = _sweep(
         robot,
@@ -553,6 +579,7 @@ def compute_workspace(
         margins=margins,
     )
     if isinstance(where, Grid):
+        check_sweep(where.size, len(req.keys), req.margins, where.shape)
         source: Grid | FloatArray = where
         points = None
     else:
@@ -561,6 +588,7 @@ def compute_workspace(
             raise ValueError(
                 f"where must be a Grid or points of shape (N, 3), got shape {pts.shape}"
             )
+        check_sweep(pts.shape[0], len(req.keys), req.margins)
         source = points = np.ascontiguousarray(pts)
     out = _sweep(
         robot,
@@ -697,10 +725,9 @@ def validity_sweep(
     if nus.ndim != 1 or nus.size == 0:
         raise ValueError(f"nu_min must be a non-empty 1-D sequence, got shape {nus.shape}")
     require_positive("nu_min", nus)
-    masses = np.atleast_1d(as_float_array("mass", robot.mass if mass is None else mass, unit="kg"))
+    masses = np.atleast_1d(total_mass(robot, mass))
     if masses.ndim != 1 or masses.size == 0:
         raise ValueError(f"mass must be a non-empty 1-D sequence [kg], got shape {masses.shape}")
-    require_positive("mass", masses, unit="kg")
     cell, unit = _cell(grid)
     keys = ("massless", "simplified", *(f"valid#{k}" for k in range(nus.size)))
     counts = np.zeros((masses.size, len(keys)), dtype=np.int64)
@@ -725,8 +752,9 @@ def validity_sweep(
                 progress=advance,
                 description="",
                 workers=workers,
+                count=True,
             )
-            counts[i] = [int(out[k].sum()) for k in keys]
+            counts[i] = [int(out[k]) for k in keys]
     return ValiditySweep(
         robot_name=getattr(robot, "name", ""),
         masses=masses,
