@@ -199,6 +199,8 @@ def total_mass(robot: Any, mass: ArrayLike | None, *, name: str = "mass") -> Flo
     """
     if mass is None:
         return np.asarray(float(robot.mass))
+    if type(mass) is float and robot.mass <= mass < math.inf:  # one pose: no array checks
+        return np.asarray(mass)
     arr = as_float_array(name, mass, unit="kg")
     if not _all_at_least(arr, robot.mass, strict=False):
         bad = ~(arr >= robot.mass)

@@ -442,6 +442,8 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
 
 
 def _threshold(name: str, value: float) -> float:
+    if type(value) is float and value >= 0:  # a plain float needs no array checks
+        return value
     arr = as_float_array(name, value, finite=False)
     if arr.ndim != 0:
         raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
