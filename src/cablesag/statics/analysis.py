@@ -29,8 +29,8 @@ one pose at a time, on threads for large batches; the exact analysis' Newton run
 results in blocks of poses, so that memory stays flat whatever the batch size.
 
 Internal interface (``kinematics.inverse`` builds on it): `check_options`, `prepare_poses`
-(a validated, flat `Poses`), `solve` (the analyses of a `Poses`, flat, as a `Statics`) and
-`Statics.result`.
+(a validated, flat `Poses`), `solve` (the analyses of a `Poses`, as a `Statics` in the batch's
+shape) and `Statics.result`.
 """
 
 from __future__ import annotations

@@ -226,7 +226,12 @@ def _part(
     """The results of a finished task, or a ClusterError saying why there are none."""
     status = future.status
     if status == "finished":
-        return dict(future.result())
+        try:
+            return dict(future.result())
+        except concurrent.futures.CancelledError:
+            # finished, then lost with its worker before it was fetched, and cancelled: the
+            # sweep's scattered data went with the workers
+            status = "cancelled"
     progress = f"{swept:,} of {total:,} points swept"
     if status == "error":
         error = future.exception()
