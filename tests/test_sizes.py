@@ -42,6 +42,7 @@ def ring(m: int) -> Robot:
 
 
 def peak(call):
+    call()  # the first call of a process loads the compiled kernels: code, not the request's
     tracemalloc.start()
     try:
         call()
@@ -105,7 +106,11 @@ def test_a_sweep_that_only_counts_holds_no_array_per_point(monkeypatch):
     grid = make_grid(COGIRO.bounds, 0.5)
     counts = compute_workspace(COGIRO, grid, mass=300.0, nu_min=0.02, margins=False)
     # a limit below the per-point results of the grid: the workspace is refused, the
-    # validity sweep, which only counts, runs and counts the same points
+    # validity sweep, which only counts, runs and counts the same points (this small sweep is
+    # checked although it stays below the size that is never checked)
+    from cablesag import _validation
+
+    monkeypatch.setattr(_validation, "SMALL_REQUEST", 0)
     monkeypatch.setenv(MEMORY_LIMIT_VARIABLE, str(_sizes.sweep_bytes(grid.size, 3, False) - 1))
     with pytest.raises(ValueError, match=r"a workspace sweep of 6,699 points"):
         compute_workspace(COGIRO, grid, mass=300.0, nu_min=0.02, margins=False)

@@ -13,6 +13,7 @@ estimate exceeds the memory available or ``$CABLESAG_MEMORY_LIMIT``.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 
 from cablesag._validation import available_memory, check_memory, format_bytes
@@ -30,16 +31,20 @@ __all__ = [
     "sweep_bytes",
 ]
 
-# Per pose of m cables [bytes]: a m^2 + b m + c. The static analyses hold one tension
-# distribution (null-space basis and QR factors, m^2 each) per analysis, two when the massless
-# and simplified ones run together (inverse kinematics of every model), plus the geometry and
-# each model's lengths and forces (per cable).
-_POSE = (70, 900, 5000)
-_DISTRIBUTION = (36, 150, 2500)
+# Per pose of m cables [bytes]: a m^2 + b m + c. The static analyses work one pose at a time in
+# the compiled core and keep per pose only their results (forces, chords, status: linear in m),
+# and inverse kinematics each model's lengths and forces; measured (tracemalloc, 1000 poses,
+# every model or the exact analysis) 5.2 kB at m = 8, 13.5 kB at m = 30, 25 kB at m = 60: these
+# coefficients are about 1.4 times that. A distribution returns its null-space basis, m (m - n)
+# per pose (7.8 m^2 bytes measured at m = 60 with the QP, 0.95 kB at m = 8).
+_POSE = (0, 520, 3000)
+_DISTRIBUTION = (11, 0, 1500)
 _FORWARD = (0, 1200, 2000)
 # A workspace sweep keeps per point a mask (1 byte) and a margin (8 bytes) of each region;
-# its chunks in flight take a few tens of MB whatever the grid.
-_SWEEP_FIXED = 64 * 1024**2
+# its chunks in flight (two per thread, a few hundred kB each: the compiled kernel builds no
+# arrays of the chunk) take about a MB per core whatever the grid (2.5 MB measured for a
+# 49,077-point grid with margins on 2 cores).
+_SWEEP_FIXED = (2 + (os.cpu_count() or 1)) * 1024**2
 # A grid's points built at once: flat indices, three unravelled indices, three coordinates.
 _GRID_POINT = 80
 

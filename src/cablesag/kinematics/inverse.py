@@ -39,11 +39,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import cables
+from cablesag import _batching, cables
 from cablesag._validation import FloatArray, as_float_array, check_choice
 from cablesag.cables import hefty
 from cablesag.robot.description import tensions_within_limits
-from cablesag.statics import analysis as _analysis
+from cablesag.statics import analysis as static_analysis
 from cablesag.statics.analysis import StaticsResult
 
 __all__ = [
@@ -203,50 +203,90 @@ def _feeding_analysis(model: str, analysis: str) -> str:
     return analysis
 
 
-@dataclass(frozen=True, eq=False)
+# Poses per block of the cable models' inverses: their temporaries stay this size, so that the
+# memory of a large batch is its result and little more.
+IK_BLOCK = 16384
+
+
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class _Feed:
-    """What every model fed by one static analysis shares: the forces of its feasible poses
-    as the models' kernels take them, and nu (the same H and span for every model)."""
+    """What every model fed by one static analysis shares: its results, and nu (the same H and
+    span for every model)."""
 
     robot: Any
-    flat: dict[str, Any]
+    flat: dict[str, Any]  # the analysis' fields, in the batch's shape
     statics: StaticsResult
-    shape: tuple[int, ...]  # batch shape of the poses
-    ok: np.ndarray  # (n,) the poses the models solve
-    everywhere: bool  # ok at every pose
-    args: tuple[FloatArray, ...]  # x_b, z_b, H, EA, w of the poses solved, one shape
-    checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
+    shaped: tuple[FloatArray, FloatArray, FloatArray]  # x_b, z_b, H (..., m)
+    x_b: FloatArray  # (n, m)
+    z_b: FloatArray  # (n, m)
+    H: FloatArray  # (n, m)
+    feasible: np.ndarray  # (n,)
     nu: FloatArray  # (..., m)
     nu_max: FloatArray  # (...)
-    hefty: dict[int, cables.InverseResult]  # the hefty orders' inverses once computed
 
     @classmethod
-    def of(cls, robot: Any, g: Any, flat: dict[str, Any], statics: StaticsResult) -> _Feed:
-        shape = statics.feasible.shape
-        x_b, z_b, H = g.x_b, g.z_b, flat["H"]
-        ok = np.asarray(flat["feasible"], dtype=bool)
-        everywhere = bool(ok.all())
-        if not everywhere:
-            x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
-        # The analyses give finite spans and forces, and the robot's EA and w are checked;
-        # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
-        checked = bool((x_b > 0).all() and (H > 0).all())
-        EA, w = (_analysis._expand(a, H.shape) for a in (robot.EA, robot.w))
-        nu = robot.w * g.x_b / flat["H"]
-        m = nu.shape[-1]
+    def of(cls, robot: Any, solved: static_analysis.Statics, name: str) -> _Feed:
+        flat = solved.fields[name]
+        statics = solved.result(name)
+        if "nu" in flat:  # the linear analyses give it
+            nu, nu_max = flat["nu"], flat["nu_max"]
+        else:
+            nu = np.multiply(robot.w, statics.x_b)
+            nu /= statics.H
+            nu_max = nu.max(axis=-1)
+        n, m = statics.feasible.size, statics.H.shape[-1]
         return cls(
             robot=robot,
             flat=flat,
             statics=statics,
-            shape=shape,
-            ok=ok,
-            everywhere=everywhere,
-            args=(x_b, z_b, H, EA, w),
-            checked=checked,
-            nu=nu.reshape(*shape, m),
-            nu_max=nu.max(axis=1).reshape(shape),
-            hefty={},
+            shaped=(statics.x_b, statics.z_b, statics.H),
+            x_b=statics.x_b.reshape(n, m),
+            z_b=statics.z_b.reshape(n, m),
+            H=statics.H.reshape(n, m),
+            feasible=statics.feasible.reshape(n),
+            nu=nu,
+            nu_max=nu_max,
         )
+
+    def block(self, start: int, stop: int) -> _Block:
+        """The forces of poses start:stop as the models' kernels take them, (k, m) (or (m,)
+        for one feasible pose)."""
+        flat = self.flat
+        ok = self.feasible[start:stop]
+        if start == 0 and stop == len(self.feasible) and flat.get("every_feasible", False):
+            # one pose as (m,) (its results then need no reshape), a batch as (n, m)
+            one = self.shaped[0].ndim == 1
+            x_b, z_b, H = self.shaped if one else (self.x_b, self.z_b, self.H)
+            everywhere = True
+        else:
+            x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, self.H))
+            everywhere = bool(ok.all())
+            if not everywhere:
+                x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
+        # The analyses give finite spans and forces, and the robot's EA and w are checked;
+        # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
+        checked = flat.get("positive_forces", False) or bool(
+            H.size == 0 or (x_b.min() > 0 and H.min() > 0)
+        )
+        EA, w = (_per_cable(a, H.shape) for a in (self.robot.EA, self.robot.w))
+        return _Block(self.robot, ok, everywhere, (x_b, z_b, H, EA, w), checked, {})
+
+
+def _per_cable(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
+    """Per-cable robot data (m,) in the shape (m,) or (k, m) of a block's forces (a view)."""
+    return values if len(shape) == 1 else np.broadcast_to(values, shape)
+
+
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
+class _Block:
+    """The forces of a block of poses as the cable models' kernels take them."""
+
+    robot: Any
+    ok: np.ndarray  # (k,) the poses the models solve
+    everywhere: bool  # ok at every pose
+    args: tuple[FloatArray, ...]  # x_b, z_b, H, EA, w of the poses solved, one shape
+    checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
+    hefty: dict[int, cables.InverseResult]  # the hefty orders' inverses once computed
 
     def inverse(self, name: str, wanted: tuple[str, ...] = ()) -> cables.InverseResult:
         """The model's inverse at the poses solved (the hefty orders among ``wanted`` at once:
@@ -266,44 +306,80 @@ class _Feed:
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
 
-def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> InverseKinematicsResult:
-    """Apply one cable model's inverse to the H of a flat statics result."""
-    statics, shape = feed.statics, feed.shape
-    n, m = feed.flat["H"].shape
-    converged = None
-    status = None  # (n, m) the model's status per cable, where some cable failed
-    if feed.everywhere:
-        r = feed.inverse(name, wanted)
-        L0, V, tA, tB = (
-            np.asarray(a, dtype=np.float64) for a in (r.L0, r.V, r.tension_A, r.tension_B)
-        )
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
+class _Lengths:
+    """One model's lengths and forces at every pose, filled block by block (flat)."""
+
+    L0: FloatArray  # (n, m)
+    V: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+    converged: np.ndarray | None  # (n,); None: every pose converged
+    status: np.ndarray | None  # (n, m) the model's status per cable, where some cable failed
+
+    @classmethod
+    def empty(cls, n: int, m: int) -> _Lengths:
+        """NaN everywhere (the poses no model solves keep it), converged everywhere."""
+        L0, V, tension_A, tension_B = np.full((4, n, m), np.nan)
+        return cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool), None)
+
+    @classmethod
+    def of(cls, r: cables.InverseResult) -> _Lengths:
+        """The inverse of a block that solved every pose of the batch, as it is (no copy: the
+        models' arrays, which they may share, e.g. the hefty orders' V)."""
         conv = np.asarray(r.converged, dtype=bool)
+        f64 = np.float64
+        fine = bool(conv.all())
+        return cls(
+            np.asarray(r.L0, dtype=f64),
+            np.asarray(r.V, dtype=f64),
+            np.asarray(r.tension_A, dtype=f64),
+            np.asarray(r.tension_B, dtype=f64),
+            None if fine else np.asarray(conv.all(axis=-1)),
+            None if fine else np.asarray(r.status),
+        )
+
+    def fill(self, start: int, stop: int, block: _Block, r: cables.InverseResult) -> None:
+        """Store a block's inverse (NaN at the poses it did not solve)."""
+        conv = np.asarray(r.converged, dtype=bool).all(axis=-1)
+        assert self.converged is not None  # (made by `empty`)
+        fields = (self.L0, self.V, self.tension_A, self.tension_B)
+        values = (r.L0, r.V, r.tension_A, r.tension_B)
+        rows = slice(start, stop) if block.everywhere else start + np.flatnonzero(block.ok)
+        for arr, value in zip(fields, values, strict=True):
+            arr[rows] = value
+        self.converged[rows] = conv
         if not conv.all():
-            converged = np.asarray(conv.all(axis=-1), dtype=bool)
-            status = np.asarray(r.status)
-    else:
-        L0, V, tA, tB = (np.full((n, m), np.nan) for _ in range(4))
-        converged = np.ones(n, dtype=bool)
-        ok = feed.ok
-        if ok.any():
-            r = feed.inverse(name, wanted)
-            L0[ok], V[ok], tA[ok], tB[ok] = r.L0, r.V, r.tension_A, r.tension_B
-            converged[ok] = np.asarray(r.converged, dtype=bool).all(axis=-1)
-            status = np.full((n, m), cables.CONVERGED)
-            status[ok] = r.status
+            if self.status is None:
+                self.status = np.full(self.L0.shape, cables.CONVERGED)
+            self.status[rows] = r.status
+
+
+def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematicsResult:
+    """One cable model's result from its lengths and the statics that fed it."""
+    statics = feed.statics
+    shape = statics.feasible.shape
+    per_cable = statics.H.shape
+
+    def cabled(a: FloatArray) -> FloatArray:
+        return a if a.shape == per_cable else a.reshape(per_cable)
+
+    L0, V, tA, tB = (
+        cabled(a) for a in (lengths.L0, lengths.V, lengths.tension_A, lengths.tension_B)
+    )
     feasible = statics.feasible
     reason = statics.reason
+    converged, status = lengths.converged, lengths.status
     if converged is not None and status is not None and not converged.all():
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
-        bad = ~converged
-        L0, V, tA, tB = (np.array(a) for a in (L0, V, tA, tB))
-        for arr in (L0, V, tA, tB):
-            arr[bad] = np.nan
-        feasible = feasible & ~bad.reshape(shape)
+        bad = ~converged.reshape(shape)
+        L0, V, tA, tB = (np.where(bad[..., None], np.nan, a) for a in (L0, V, tA, tB))
+        feasible = feasible & ~bad
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
-        for i in np.flatnonzero(bad):
-            j = int(np.flatnonzero(status[i] != cables.CONVERGED)[0])
-            code = int(status[i, j])
+        codes = status.reshape(-1, status.shape[-1])
+        for i in np.flatnonzero(bad.reshape(-1)):
+            j = int(np.flatnonzero(codes[i] != cables.CONVERGED)[0])
+            code = int(codes[i, j])
             text[i] = (
                 f"the {name} inverse did not converge"
                 if code == cables.MAX_ITER
@@ -311,32 +387,39 @@ def _model_result(name: str, feed: _Feed, wanted: tuple[str, ...] = ()) -> Inver
                 f"{cables.STATUS_MESSAGES[code]}"
             )
         reason = text.astype(str).reshape(shape)
-    eta = np.maximum(tA, tB) / feed.robot.EA
-    per_cable = (*shape, m)
-    return InverseKinematicsResult(
+    eta = np.maximum(tA, tB)
+    eta /= feed.robot.EA
+    fields = dict(
         model=name,
         analysis=feed.flat["analysis"],
-        L0=L0.reshape(per_cable),
+        L0=L0,
         H=statics.H,
-        V=V.reshape(per_cable),
-        tension_A=tA.reshape(per_cable),
-        tension_B=tB.reshape(per_cable),
+        V=V,
+        tension_A=tA,
+        tension_B=tB,
         nu=feed.nu,
-        eta=eta.reshape(per_cable),
+        eta=eta,
         nu_max=feed.nu_max,
-        eta_max=eta.max(axis=1).reshape(shape),
+        eta_max=eta.max(axis=-1),
         feasible=feasible,
         reason=reason,
         statics=statics,
     )
+    return _batching.frozen_result(InverseKinematicsResult, fields)
 
 
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
     """One CableModelValidityWarning naming the models and how far they went."""
     # One comparison over every model's maxima (NaN, at infeasible poses, compares False).
-    maxima = [(r.nu_max.reshape(-1), r.eta_max.reshape(-1)) for r in results.values()]
-    nu_all, eta_all = (np.concatenate(a) for a in zip(*maxima, strict=True))
-    if not ((nu_all > nu_warn).any() or (eta_all > eta_warn).any()):
+    if len(results) == 1:
+        (r,) = results.values()
+        nu_all, eta_all = r.nu_max, r.eta_max
+        if nu_all.ndim == 0 and not (float(nu_all) > nu_warn or float(eta_all) > eta_warn):
+            return  # one pose: plain floats (NaN, at an infeasible pose, compares False)
+    else:
+        maxima = [(r.nu_max.reshape(-1), r.eta_max.reshape(-1)) for r in results.values()]
+        nu_all, eta_all = (np.concatenate(a) for a in zip(*maxima, strict=True))
+    if not (np.any(nu_all > nu_warn) or np.any(eta_all > eta_warn)):
         return
     parts = []
     for label, field, limit in (("nu_max", "nu_max", nu_warn), ("eta_max", "eta_max", eta_warn)):
@@ -359,6 +442,8 @@ def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_wa
 
 
 def _threshold(name: str, value: float) -> float:
+    if type(value) is float and value >= 0:  # a plain float needs no array checks
+        return value
     arr = as_float_array(name, value, finite=False)
     if arr.ndim != 0:
         raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
@@ -440,15 +525,34 @@ def inverse_kinematics(
     nu_warn = _threshold("nu_warn", nu_warn)
     eta_warn = _threshold("eta_warn", eta_warn)
     wanted = names if model == "all" else (model,)
-    poses = _analysis._resolve(
-        robot, com, position, euler, mass, applied, analysis=analysis, method=method, bounds=bounds
-    )
-    g = poses.geometry
+    static_analysis.check_options(analysis, method, bounds)
+    poses = static_analysis.prepare_poses(robot, com, position, euler, mass, applied)
     feeds = {name: _feeding_analysis(name, analysis) for name in wanted}
-    needed = tuple(a for a in _analysis.ANALYSES if a in feeds.values())
-    flats = _analysis._solve(robot, poses, needed, method, bounds)
-    fed = {a: _Feed.of(robot, g, flat, _analysis._finish(poses, flat)) for a, flat in flats.items()}
-    results = {name: _model_result(name, fed[feeds[name]], wanted) for name in wanted}
+    needed = tuple(a for a in static_analysis.ANALYSES if a in feeds.values())
+    solved = static_analysis.solve(robot, poses, needed, method, bounds)
+    fed = {a: _Feed.of(robot, solved, a) for a in needed}
+    n, m = poses.n, robot.m
+    lengths: dict[str, _Lengths] = {}
+    for start in range(0, n, IK_BLOCK):
+        stop = min(start + IK_BLOCK, n)
+        for a, feed in fed.items():
+            block = feed.block(start, stop)
+            if not block.everywhere and not block.ok.any():
+                continue
+            for name in wanted:
+                if feeds[name] != a:
+                    continue
+                r = block.inverse(name, wanted)
+                if block.everywhere and stop - start == n:
+                    lengths[name] = _Lengths.of(r)  # one block solved every pose
+                    continue
+                if name not in lengths:
+                    lengths[name] = _Lengths.empty(n, m)
+                lengths[name].fill(start, stop, block, r)
+    results = {
+        name: _model_result(name, fed[feeds[name]], lengths.get(name) or _Lengths.empty(n, m))
+        for name in wanted
+    }
     _warn(results, nu_warn, eta_warn)
     if model == "all":
         return InverseKinematicsSet(results)
