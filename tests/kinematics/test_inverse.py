@@ -313,11 +313,11 @@ def test_memory_beyond_the_result_does_not_grow_with_the_batch(robot, monkeypatc
     within a few percent of its result (one whole-batch temporary would add a quarter)."""
     import tracemalloc
 
+    from cablesag import _batching
     from cablesag.kinematics import inverse
-    from cablesag.statics import analysis as module
 
     monkeypatch.setattr(inverse, "IK_BLOCK", 1000)
-    monkeypatch.setattr(module, "EXACT_BLOCK", 1000)
+    monkeypatch.setattr(_batching, "CHUNK", 1000)
     coms = np.random.default_rng(4).uniform([-4.0, -3.0, 0.3], [4.0, 3.0, 2.5], (20_000, 3))
     inverse_kinematics(robot, com=coms[:5], mass=MASS, analysis=analysis)  # compiled, warm
     tracemalloc.start()

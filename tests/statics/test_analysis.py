@@ -323,15 +323,13 @@ def test_empty_batches_give_empty_results(robot, analysis):
 @pytest.mark.parametrize("analysis", ["massless", "simplified", "exact"])
 @pytest.mark.parametrize("method", ["polygon", "qp"])
 def test_chunks_and_blocks_do_not_change_the_answer(robot, rng, monkeypatch, analysis, method):
-    """Large batches run in chunks on threads (and the exact Newton in blocks): forcing tiny
-    ones gives the same numbers, feasible and infeasible poses alike."""
+    """Large batches run in chunks on threads: forcing tiny ones gives the same numbers,
+    feasible and infeasible poses alike."""
     from cablesag import _batching
-    from cablesag.statics import analysis as module
 
     coms = np.vstack([random_coms(rng, 30), [[12.0, 0.0, 1.0]]])
     ref = tension_distribution(robot, com=coms, mass=MASS, analysis=analysis, method=method)
     monkeypatch.setattr(_batching, "CHUNK", 4)
-    monkeypatch.setattr(module, "EXACT_BLOCK", 5)
     got = tension_distribution(robot, com=coms, mass=MASS, analysis=analysis, method=method)
     assert not ref.feasible[-1] and ref.feasible[:-1].sum() >= 25
     for field in ("H", "V", "tension_A", "tension_B", "residual", "x_b", "position"):

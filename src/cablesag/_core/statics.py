@@ -173,13 +173,24 @@ def linear_analysis(
 
 
 @jit
-def _pose_work(m):
+def pose_work(m):
     """Work arrays of `geometry.pose` for m cables: R, Rc, origin, Rb, B, u, h, x_b, z_b, L, W,
     w_ext."""
     return (
         np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((m, 3)), np.empty((m, 3)),
         np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty(m), np.empty(m),
         np.empty((6, m)), np.empty(6),
+    )  # fmt: skip
+
+
+@jit
+def linear_work(m):
+    """Work arrays of `linear_analysis` for m cables: A, rhs, lo, up, t, t_p, N, lam and
+    `distribution.distribute_work`'s X, Vq, Wf, vec, fixed."""
+    X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
+    return (
+        np.empty((6, m)), np.empty(6), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+        np.empty((m, m - 6)), np.empty(m - 6), X, Vq, Wf, vec, fixed,
     )  # fmt: skip
 
 
@@ -204,16 +215,8 @@ def linear_analysis_batch(
     need x_b > 0 and H > 0).
     """
     n, m = origin.shape[0], attachments.shape[0]
-    R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = _pose_work(m)
-    A = np.empty((6, m))
-    rhs = np.empty(6)
-    lo = np.empty(m)
-    up = np.empty(m)
-    t = np.empty(m)
-    t_p = np.empty(m)
-    N = np.empty((m, m - 6))
-    lam = np.empty(m - 6)
-    X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
+    R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = pose_work(m)
+    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed = linear_work(m)
     qp = method == dist.QP
     bad_pose, bad_cable = -1, -1
     failed = 0
@@ -270,7 +273,7 @@ def system_batch(
     reads: writes A (n, 6, m), rhs (n, 6), lo, up (n, m), vertical (n,) bool, h, Rb (n, m, 3)
     and w_ext (n, 6). Returns `linear_analysis_batch`'s first zero-length cable."""
     n, m = A.shape[0], attachments.shape[0]
-    R, Rc, p, _, B, u, _, x_b, z_b, L, W, _ = _pose_work(m)
+    R, Rc, p, _, B, u, _, x_b, z_b, L, W, _ = pose_work(m)
     bad_pose, bad_cable = -1, -1
     for k in range(n):
         first = geo.pose(

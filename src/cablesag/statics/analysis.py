@@ -24,9 +24,9 @@ Three ways to find cable forces that hold the platform, from the crudest to the 
     part changes.  That leaves a square 6 x 6 Newton system in the row-space coordinates.  The
     bounds are checked again on the exact forces.
 
-The massless and simplified analyses run in the compiled core (``cablesag._core.statics``),
-one pose at a time, on threads for large batches; the exact analysis' Newton runs on their
-results in blocks of poses, so that memory stays flat whatever the batch size.
+Every analysis runs in the compiled core (``cablesag._core.statics`` and ``_core.exact``), one
+pose at a time, in chunks on threads for large batches, writing straight into the results:
+memory stays flat whatever the batch size.
 
 Internal interface (``kinematics.inverse`` builds on it): `check_options`, `prepare_poses`
 (a validated, flat `Poses`), `solve` (the analyses of a `Poses`, as a `Statics` in the batch's
@@ -42,8 +42,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import _batching, cables
-from cablesag._core import distribution as core_distribution
+from cablesag import _batching
+from cablesag._core import exact as core_exact
 from cablesag._core import statics as core
 from cablesag._core.cables import elastic_catenary_dV_dH_batch
 from cablesag._sizes import check_poses
@@ -76,16 +76,12 @@ BOUNDS = ("H", "tension_B")
 STATUS_OK = core.OK
 STATUS_DISTRIBUTION_FAILED = core.DISTRIBUTION_FAILED
 STATUS_VERTICAL_CABLE = core.VERTICAL_CABLE
-STATUS_NOT_CONVERGED = 3
-STATUS_BOUND_VIOLATED = 4
-STATUS_NO_START = 5
+STATUS_NOT_CONVERGED = core_exact.NOT_CONVERGED
+STATUS_BOUND_VIOLATED = core_exact.BOUND_VIOLATED
+STATUS_NO_START = core_exact.NO_START
 
-_EXACT_MAX_ITER = 30
-_EXACT_RTOL = 1e-12  # residual tolerance, relative to the external force or the largest H
-_BOUND_RTOL = 1e-9  # slack on the bounds re-checked after the exact solve, relative
+_EXACT_MAX_ITER = core_exact.MAX_ITER  # Newton's iteration limit (read at each call)
 X_B_MIN = core.X_B_MIN  # [m] below this span a cable counts as vertical (L / x_b breaks down)
-# Poses per block of the exact analysis (its Newton works on numpy arrays of the block).
-EXACT_BLOCK = 4096
 
 _ANALYSIS_CODES = {"massless": core.MASSLESS, "simplified": core.SIMPLIFIED}
 _NO_ROTATION = np.zeros(3)  # the default orientation, and no applied wrench (never written)
@@ -197,21 +193,6 @@ class Poses:
     euler: FloatArray
     weight: FloatArray
     applied: FloatArray
-
-    def part(self, start: int, stop: int) -> Poses:
-        """Poses start:stop, as a flat batch of their own (shape (stop - start,))."""
-        if start == 0 and stop == self.n and self.shape == (self.n,):
-            return self
-        rows = _batching.rows
-        return Poses(
-            shape=(stop - start,),
-            n=stop - start,
-            point=rows(self.point, start, stop),
-            from_com=self.from_com,
-            euler=rows(self.euler, start, stop),
-            weight=rows(self.weight, start, stop),
-            applied=rows(self.applied, start, stop),
-        )
 
     def args(self, robot: Any, start: int = 0, stop: int | None = None) -> tuple[Any, ...]:
         """The pose arguments of the core's batch kernels (exits to applied), of poses
@@ -366,9 +347,8 @@ def _text(reason: np.ndarray) -> np.ndarray:
 def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, bounds: str) -> Statics:
     """Run analyses on a flat batch of poses (options checked by `check_options`).
 
-    The massless and simplified analyses are one core call per chunk of poses (on threads);
-    the exact one runs in blocks of `EXACT_BLOCK`, each from the simplified forces of its
-    poses (computed block by block unless the simplified analysis is asked for too).
+    Each analysis is one core call per chunk of poses (on threads); the exact one computes
+    each pose's simplified start in its own kernel.
     """
     n, m, shape = poses.n, robot.m, poses.shape
     # Results in the batch's shape; the kernels write them through flat views.
@@ -380,9 +360,7 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
         if name in analyses:
             fields[name] = _linear(robot, poses, name, method, bounds, origin_flat, chords_flat)
     if "exact" in analyses:
-        fields["exact"] = _exact_blocks(
-            robot, poses, fields.get("simplified"), origin_flat, chords_flat, method, bounds
-        )
+        fields["exact"] = _exact(robot, poses, method, bounds, origin_flat, chords_flat)
     for out in fields.values():
         out.setdefault("feasible", out["success"])
         out["method"] = method
@@ -415,13 +393,9 @@ def _linear(
     bounds: str,
     origin: FloatArray,
     chords: FloatArray,
-    *,
-    batch_shape: tuple[int, ...] | None = None,
-    offset: int = 0,
 ) -> dict[str, Any]:
     """One linear analysis of every pose: its fields in the poses' shape, and origin (n, 3)
-    and chords (3, n, m) written (flat). ``poses`` may be a block at ``offset`` of a batch of
-    ``batch_shape`` (the error of a cable on its exit point names the pose in the batch)."""
+    and chords (3, n, m) written (flat)."""
     n, m, shape = poses.n, robot.m, poses.shape
     forces = np.empty((5, *shape, m))
     codes = np.empty((4, *shape), dtype=np.int64)
@@ -458,27 +432,23 @@ def _linear(
     _batching.run_chunks(part, n, threads=method != "qp")
     first, cable = min(bad)
     if first < n:
-        where = poses.shape if batch_shape is None else batch_shape
-        _raise_on_exit_point(robot, where, offset + first, cable)
+        _raise_on_exit_point(robot, poses.shape, first, cable)
     status = codes[core.STATUS_ROW]
     H, V = forces[core.H_ROW], forces[core.V_ROW]
     tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
     if analysis == "massless":
-        bounded, bounds_name, prefix = tension_B, "tension", "massless tension distribution"
+        bounded, bounds_name = tension_B, "tension"
     else:
         bounded = H if bounds == "H" else tension_B
-        bounds_name, prefix = bounds, "simplified tension distribution"
+        bounds_name = bounds
     # The reasons of the failed poses, in words ("" elsewhere).
     reason = np.full(shape, "", dtype=object) if sum(failed) else np.zeros(shape, dtype="<U1")
     text = reason.reshape(n)
     for i in np.flatnonzero(~success_f).tolist() if sum(failed) else []:
-        if codes_f[core.STATUS_ROW, i] == core.VERTICAL_CABLE:
-            text[i] = (
-                "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
-            )
-            continue
-        text[i] = f"{prefix} failed: " + distribution.status_message(
+        text[i] = linear_reason(
+            analysis,
             method,
+            int(codes_f[core.STATUS_ROW, i]),
             int(codes_f[core.DIST_STATUS_ROW, i]),
             int(codes_f[core.CABLE_ROW, i]),
             float(reals_f[core.VALUE_ROW, i]),
@@ -605,197 +575,136 @@ def elastic_catenary_dV_dH(
     return elastic_catenary_dV_dH_batch(*flat).reshape(arrays[0].shape)
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """a x b on the last axis (np.cross costs tens of microseconds on small arrays)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
-
-
-def _residual(
-    h: FloatArray, Rb: FloatArray, w_ext: FloatArray, H: FloatArray, V: FloatArray
-) -> FloatArray:
-    """Platform equilibrium residual (N, 6) for cable forces f_i = -(H_i h_i + V_i e_z)."""
-    forces = -(H[..., None] * h)
-    forces[..., 2] -= V
-    out = np.empty((H.shape[0], 6))
-    out[:, :3] = forces.sum(axis=1)
-    out[:, 3:] = _cross(Rb, forces).sum(axis=1)
-    return out + w_ext
-
-
-def _exact_blocks(
-    robot: Any,
-    poses: Poses,
-    start: dict[str, Any] | None,
-    origin: FloatArray,
-    chords: FloatArray,
-    method: str,
-    bounds: str,
-) -> dict[str, Any]:
-    """The exact analysis of every pose, in blocks of `EXACT_BLOCK` poses, from the simplified
-    results ``start``, or (None) from those of each block, computed there (writing origin and
-    chords): a large batch then holds no simplified forces beyond one block's."""
-    n, m, shape = poses.n, robot.m, poses.shape
-    out: dict[str, Any] = dict(
-        H=np.empty((*shape, m)),
-        V=np.empty((*shape, m)),
-        tension_B=np.empty((*shape, m)),
-        tension_A=np.empty((*shape, m)),
-        success=np.empty(shape, dtype=bool),
-        feasible=np.empty(shape, dtype=bool),
-        status=np.empty(shape, dtype=np.int64),
-        reason=np.empty(shape, dtype=object),
-        iterations=np.empty(shape, dtype=int),
-        residual=np.empty(shape),
-    )
-    flat = {key: arr.reshape(n, *arr.shape[len(shape) :]) for key, arr in out.items()}
-    if start is not None:
-        start = {
-            k: start[k].reshape(n, *start[k].shape[len(shape) :])
-            for k in ("success", "H", "reason")
-        }
-    for a in range(0, n, EXACT_BLOCK):
-        b = min(a + EXACT_BLOCK, n)
-        block = poses.part(a, b)
-        if start is None:
-            part = _linear(robot, block, "simplified", method, bounds, origin[a:b],
-                           chords[:, a:b], batch_shape=shape, offset=a)  # fmt: skip
-        else:
-            part = {k: start[k][a:b] for k in ("success", "H", "reason")}
-        A_s, _, _, _, _, h, Rb, w_ext = _system(
-            robot, block.args(robot), core.SIMPLIFIED, _BOUNDS_CODES[bounds], b - a
-        )
-        got = _exact(robot, chords[0, a:b], chords[1, a:b], h, Rb, w_ext, A_s, part, bounds)
-        for key, arr in flat.items():
-            arr[a:b] = got[key]
-    out.update(
-        analysis="exact",
-        bounds=bounds,
-        bounded=out["H"] if bounds == "H" else out["tension_B"],
-        lower=robot.tension_min,
-        upper=robot.tension_max,
-    )
-    return out
-
-
 def _exact(
     robot: Any,
-    x_b: FloatArray,
-    z_b: FloatArray,
-    h: FloatArray,
-    Rb: FloatArray,
-    w_ext: FloatArray,
-    A_s: FloatArray,
-    start: dict[str, Any],
+    poses: Poses,
+    method: str,
     bounds: str,
+    origin: FloatArray,
+    chords: FloatArray,
 ) -> dict[str, Any]:
-    """Newton on the exact equilibrium of a block of poses from the simplified solution:
-    chords x_b, z_b (n, m), h and Rb (n, m, 3), w_ext (n, 6), the simplified matrix A_s
-    (n, 6, m), and its results ``start`` (success, H, reason)."""
-    n, m = x_b.shape
-    model = cables.model("elastic-catenary")
-    EA, w = robot.EA, robot.w
-    ok0 = start["success"]
-    H = np.where(ok0[:, None], start["H"], np.nan)
-    # Row space of the simplified matrix: H = H_s + Q d keeps the null-space coordinates.
-    Q = core_distribution.row_space_batch(A_s)
-    V = np.full((n, m), np.nan)
-    L0 = np.full((n, m), np.nan)
-    converged = np.zeros(n, dtype=bool)
-    inverse_failed = np.zeros(n, dtype=bool)
-    iterations = np.zeros(n, dtype=int)
-    residual = np.full(n, np.nan)
-    # Tolerance scale: the external force, or the cable forces when they are far larger.
-    scale = np.maximum(np.linalg.norm(w_ext[:, :3], axis=1), 1.0)
-    scale = np.fmax(scale, np.max(H, axis=1, initial=0.0, where=ok0[:, None]))
-    active = np.flatnonzero(ok0)
-    for it in range(_EXACT_MAX_ITER + 1):
-        if active.size == 0:
-            break
-        Ha = H[active]
-        r = model.inverse(x_b[active], z_b[active], Ha, EA=EA, w=w)
-        Va, L0a = np.asarray(r.V), np.asarray(r.L0)
-        solved = np.asarray(r.converged, dtype=bool).all(axis=1)
-        if not solved.all():
-            # a cable's inverse failed: that pose leaves the iteration unconverged
-            inverse_failed[active[~solved]] = True
-            active, Ha, Va, L0a = active[solved], Ha[solved], Va[solved], L0a[solved]
-        V[active], L0[active] = Va, L0a
-        F = _residual(h[active], Rb[active], w_ext[active], Ha, Va)
-        norm = np.linalg.norm(F, axis=1)
-        residual[active] = norm
-        done = norm <= _EXACT_RTOL * scale[active]
-        converged[active[done]] = True
-        iterations[active] = it
-        keep = ~done
-        if it == _EXACT_MAX_ITER or not keep.any():
-            break
-        active, F = active[keep], F[keep]
-        Ha, Va, L0a = Ha[keep], Va[keep], L0a[keep]
-        dV = elastic_catenary_dV_dH(Ha, Va, L0a, EA=EA, w=w)
-        # d f_i / d H_i = -(h_i + dV/dH e_z); moment rows Rb_i x that.
-        col = -h[active].copy()
-        col[..., 2] -= dV
-        J = np.empty((active.size, 6, m))
-        J[:, :3, :] = np.swapaxes(col, 1, 2)
-        J[:, 3:, :] = np.swapaxes(_cross(Rb[active], col), 1, 2)
-        Qa = Q[active]
-        step = np.linalg.solve(J @ Qa, -F[..., None])
-        dH = (Qa @ step)[..., 0]
-        # Keep H > 0: shorten the step where it would make a cable slack.
-        with np.errstate(divide="ignore", invalid="ignore"):
-            frac = np.where(dH < 0, -0.5 * Ha / dH, np.inf).min(axis=1)
-        H[active] = Ha + np.minimum(frac, 1.0)[:, None] * dH
-    tension_B = np.hypot(H, V)
-    tension_A = np.hypot(H, V - w * L0)
+    """The exact analysis of every pose (the core's `exact_analysis_batch`, chunks on threads):
+    its fields in the poses' shape, and origin (n, 3) and chords (3, n, m) written (flat).
+    Each pose starts from its own simplified forces, computed in the kernel: a large batch
+    holds no simplified forces beside its result."""
+    n, m, shape = poses.n, robot.m, poses.shape
+    forces = np.empty((5, *shape, m))
+    codes = np.empty((core_exact.CODE_ROWS, *shape), dtype=np.int64)
+    success = np.empty(shape, dtype=bool)
+    reals = np.empty((4, *shape))
+    forces_f, codes_f = forces.reshape(5, n, m), codes.reshape(core_exact.CODE_ROWS, n)
+    success_f, reals_f = success.reshape(n), reals.reshape(4, n)
+    bounds_code = _BOUNDS_CODES[bounds]
+    method_code = distribution.METHOD_CODES[method]
+    robot_args = (robot.w, robot.EA, robot.tension_min, robot.tension_max)
+    max_iter = _EXACT_MAX_ITER
+    bad = [(n, -1)]
+    failed = [0]
+    nonpositive = [0]
+
+    def part(a: int, b: int) -> None:
+        args = poses.args(robot, a, b)
+        if method == "qp":
+            A, rhs, lo, up = _system(robot, args, core.SIMPLIFIED, bounds_code, b - a)[:4]
+            qp = distribution.qp_solutions(A, rhs, lo, up, b - a)
+        else:
+            qp = distribution.no_qp(m)
+        first, cable, count, slack = core_exact.exact_analysis_batch(
+            method_code, bounds_code, *args, *robot_args, *qp, max_iter, origin[a:b],
+            chords[:, a:b], forces_f[:, a:b], codes_f[:, a:b], reals_f[:, a:b], success_f[a:b],
+        )  # fmt: skip
+        if first >= 0:
+            bad.append((a + first, cable))
+        failed.append(count)  # (list.append is atomic: threads may share it)
+        nonpositive.append(slack)
+
+    _batching.run_chunks(part, n, threads=method != "qp")
+    first, cable = min(bad)
+    if first < n:
+        _raise_on_exit_point(robot, poses.shape, first, cable)
+    status = codes[core_exact.STATUS_ROW]
+    H, V = forces[core.H_ROW], forces[core.V_ROW]
+    tension_B = forces[core.TENSION_B_ROW]
     bounded = H if bounds == "H" else tension_B
-    lower, upper = robot.tension_min, robot.tension_max
-    slack = _BOUND_RTOL * upper
-    inside = ((bounded >= lower - slack) & (bounded <= upper + slack)).all(axis=1)
-    feasible = converged & inside
-    status = np.where(feasible, STATUS_OK, STATUS_BOUND_VIOLATED)
-    reason = np.full(n, "", dtype=object)
-    for i in np.flatnonzero(converged & ~inside):
-        j = int(np.argmax(np.maximum(lower - bounded[i], bounded[i] - upper)))
-        reason[i] = (
-            f"the exact forces violate the bounds: {bounds} of cable {j} is "
-            f"{bounded[i, j]:.6g} N, allowed [{lower[j]:.6g}, {upper[j]:.6g}] N"
+    reason = np.full(shape, "", dtype=object) if sum(failed) else np.zeros(shape, dtype="<U1")
+    text = reason.reshape(n)
+    for i in np.flatnonzero(status.reshape(n) != core_exact.OK).tolist() if sum(failed) else []:
+        text[i] = exact_reason(
+            robot, method, bounds, codes_f[:, i], reals_f[:, i], bounded.reshape(n, m)[i], max_iter
         )
-    for i in np.flatnonzero(ok0 & ~converged):
-        status[i] = STATUS_NOT_CONVERGED
-        reason[i] = (
-            "the elastic-catenary inverse of a cable did not converge"
-            if inverse_failed[i]
-            else f"Newton on the exact equilibrium did not converge in {_EXACT_MAX_ITER} "
-            f"iterations (residual {residual[i]:.3g} N)"
-        )
-    for i in np.flatnonzero(~ok0):
-        status[i] = STATUS_NO_START
-        reason[i] = f"no simplified solution to start from ({start['reason'][i]})"
-    bad = ~converged
-    for arr in (H, V, tension_B, tension_A):
-        arr[bad] = np.nan
-    residual[bad & ~ok0] = np.nan
     return dict(
         analysis="exact",
         bounds=bounds,
         H=H,
         V=V,
         tension_B=tension_B,
-        tension_A=tension_A,
-        bounded=H if bounds == "H" else tension_B,
-        lower=lower,
-        upper=upper,
-        success=converged,
-        feasible=feasible,
+        tension_A=forces[core.TENSION_A_ROW],
+        bounded=bounded,
+        lower=robot.tension_min,
+        upper=robot.tension_max,
+        success=success,
+        feasible=status == core_exact.OK,
         status=status,
         reason=reason,
-        iterations=iterations,
-        residual=residual,
+        iterations=codes[core_exact.ITERATIONS_ROW],
+        residual=reals[core_exact.RESIDUAL_ROW],
+        every_feasible=sum(failed) == 0,
+        positive_forces=sum(nonpositive) == 0,
+        nu=forces[core.NU_ROW],
+        nu_max=reals[core_exact.NU_MAX_ROW],
     )
+
+
+def linear_reason(
+    analysis: str, method: str, status: int, d_status: int, cable: int, value: float,
+    bound: float, flag: int,
+) -> str:  # fmt: skip
+    """Why a linear analysis (``"massless"`` or ``"simplified"``) failed at a pose, from the
+    core's codes of that pose (internal interface: the prepared solvers read it too)."""
+    if status == core.VERTICAL_CABLE:
+        return "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
+    prefix = (
+        "massless tension distribution" if analysis == "massless"
+        else "simplified tension distribution"
+    )  # fmt: skip
+    message = distribution.status_message(method, d_status, cable, value, bound, flag)
+    return f"{prefix} failed: {message}"
+
+
+def exact_reason(
+    robot: Any,
+    method: str,
+    bounds: str,
+    codes: np.ndarray,
+    reals: FloatArray,
+    bounded: FloatArray,
+    max_iter: int,
+) -> str:
+    """Why the exact analysis failed at a pose, from the core's codes and reals of that pose
+    (the rows of `exact_analysis_batch`) and its bounded forces (m,) [N] (internal interface:
+    the prepared solvers read it too)."""
+    status = int(codes[core_exact.STATUS_ROW])
+    if status == core_exact.BOUND_VIOLATED:
+        j = int(codes[core_exact.DETAIL_ROW])
+        lower, upper = robot.tension_min, robot.tension_max
+        return (
+            f"the exact forces violate the bounds: {bounds} of cable {j} is "
+            f"{bounded[j]:.6g} N, allowed [{lower[j]:.6g}, {upper[j]:.6g}] N"
+        )
+    if status == core_exact.NOT_CONVERGED:
+        if codes[core_exact.DETAIL_ROW] == 1:
+            return "the elastic-catenary inverse of a cable did not converge"
+        return (
+            f"Newton on the exact equilibrium did not converge in {max_iter} "
+            f"iterations (residual {float(reals[core_exact.RESIDUAL_ROW]):.3g} N)"
+        )
+    start = linear_reason(
+        "simplified", method, int(codes[core_exact.START_ROW]),
+        int(codes[core_exact.DIST_STATUS_ROW]), int(codes[core_exact.CABLE_ROW]),
+        float(reals[core_exact.VALUE_ROW]), float(reals[core_exact.BOUND_ROW]),
+        int(codes[core_exact.FLAG_ROW]),
+    )  # fmt: skip
+    return f"no simplified solution to start from ({start})"
 
 
 def tension_distribution(
