@@ -39,7 +39,10 @@ __all__ = [
 # per pose (7.8 m^2 bytes measured at m = 60 with the QP, 0.95 kB at m = 8).
 _POSE = (0, 520, 3000)
 _DISTRIBUTION = (11, 0, 1500)
-_FORWARD = (0, 1200, 2000)
+# Forward statics solves one pose at a time in the compiled core and keeps its results (pose,
+# 6 x 6 stiffness, per cable forces and flags: about 0.4 kB + 50 m bytes) and the warm start's
+# poses; 1.1 kB measured per pose at m = 8.
+_FORWARD = (0, 100, 1000)
 # A workspace sweep keeps per point a mask (1 byte) and a margin (8 bytes) of each region;
 # its chunks in flight (two per thread, a few hundred kB each: the compiled kernel builds no
 # arrays of the chunk) take about a MB per core whatever the grid (2.5 MB measured for a

@@ -108,7 +108,7 @@ def test_round_trip_table_one(cogiro):
 
 def test_stretched_predictor_lands_near_the_equilibrium(cogiro):
     # Exact-analysis lengths: the commanded poses of Table I are the equilibria.
-    from cablesag.kinematics.forward import _Equations, _straight_cable_pose
+    from cablesag.kinematics.forward import predicted_pose
 
     ik = exact_lengths(cogiro, TABLE_I, TABLE_MASS)
     L0 = np.asarray(ik.L0)
@@ -116,17 +116,15 @@ def test_stretched_predictor_lands_near_the_equilibrium(cogiro):
     truth = np.concatenate(
         [np.asarray(geometry.position_from_com(cogiro, TABLE_I)), np.zeros((n, 3))], axis=-1
     )
-    start = np.broadcast_to(np.r_[workspace_centre(cogiro), 0.0, 0.0, 0.0], (n, 6)).copy()
-    fit = _straight_cable_pose(cogiro, L0, start)
-    eqs = _Equations(cogiro, np.full(n, TABLE_MASS), None, L0)
-    step_limit = 0.25 * float(np.max(np.diff(np.asarray(cogiro.bounds), axis=0)))
-    stretched = eqs.stretched(fit, step_limit)
+    fit = predicted_pose(cogiro, L0, mass=TABLE_MASS, stretch=False)
+    stretched = predicted_pose(cogiro, L0, mass=TABLE_MASS)
     gap_fit = np.max(np.abs(fit - truth), axis=-1)
     gap_stretched = np.max(np.abs(stretched - truth), axis=-1)
-    # the fit misses the stretch (centimetres); one step of elastic cables adds it back
+    # the fit misses the stretch (centimetres: each pose's fit stops by its own rule, 9 to
+    # 56 mm away); one step of elastic cables adds it back, ten times closer at least
     assert np.all(gap_fit > 5e-3)
     assert np.all(gap_stretched < 1e-3)
-    assert np.all(gap_stretched < 0.05 * gap_fit)
+    assert np.all(gap_stretched < 0.1 * gap_fit)
     # and Newton on the catenaries finishes from there in at most 3 iterations
     fk = forward_statics(cogiro, L0, mass=TABLE_MASS)
     assert np.all(fk.converged) and np.max(fk.iterations) <= 3

@@ -429,6 +429,48 @@ def irvine(
 
 
 @jit
+def irvine_parameter_derivatives(
+    H: float, V: float, L0: float, EA: float, w: float
+) -> tuple[float, float, float, float]:
+    """Derivatives of Irvine's end point (x, z) with respect to EA and w at fixed (H, V, L0),
+    H >= 0: dx_dEA, dz_dEA [m/N], dx_dw, dz_dw [m^2/N].
+
+    With b = V - w L0, T_A = hypot(H, b), T_B = hypot(H, V) and x = H L0/EA + x_c, z =
+    L0 (V - w L0/2)/EA + z_c (docs/cables.md): dx/dEA = -H L0/EA^2, dz/dEA = -L0 (V - w L0/2)
+    /EA^2, dz/dw = -L0^2/(2 EA) + L0^2 (V b - T_A T_B - H^2)/(T_A (T_A + T_B)^2), and dx/dw =
+    (H L0/T_A - x_c)/w without cancellation: with V and b of one sign, H L0^2 K [b/(T_A (T_A +
+    T_B)) - K (asinh(e) - e)/e^2], K = (V + b)/(V T_A + b T_B), e = w L0 K; with a low point
+    inside the cable (V > 0 > b), -H [g(V/H) + g(-b/H)]/w^2 + H V L0 (V + b)/(w T_A T_B (T_A +
+    T_B)), g = `special.asinh_gap`.
+    """
+    b = V - w * L0
+    ta = hypot(H, b)
+    tb = hypot(H, V)
+    tsum = ta + tb
+    h2 = H * H
+    vb = V * b
+    dx_dea = -H * L0 / (EA * EA)
+    dz_dea = -L0 * (V - 0.5 * w * L0) / (EA * EA)
+    # V b - T_A T_B = -(H^4 + H^2 (V^2 + b^2))/(T_A T_B + V b) when V b > 0
+    same = vb >= 0.0
+    cross = -(h2 * h2 + h2 * (V * V + b * b)) / (ta * tb + vb) if same else vb - ta * tb
+    dz_dw = -L0 * L0 / (2.0 * EA) + L0 * L0 * (cross - h2) / (ta * tsum * tsum)
+    if not tsum > 0.0:  # a slack cable folded at rest: z = L0 V/EA does not depend on w
+        dz_dw = -L0 * L0 / (2.0 * EA)
+    if H == 0.0:  # a vertical cable has x = 0 whatever w
+        return dx_dea, dz_dea, 0.0, dz_dw
+    if same:
+        k = 1.0 / tb if w == 0.0 else (V + b) / (V * ta + b * tb)
+        e = w * L0 * k
+        tail = asinhc_m1(e) / e if e != 0.0 else 0.0  # (asinh(e) - e)/e^2
+        dx_dw = H * L0 * L0 * k * (b / (ta * tsum) - k * tail)
+    else:  # a low point inside: V > 0 > b, so w > 0 and w L0 = V - b
+        gaps = asinh_gap(abs(V) / H) + asinh_gap(abs(b) / H)
+        dx_dw = -H * gaps / (w * w) + H * V * L0 * (V + b) / (w * ta * tb * tsum)
+    return dx_dea, dz_dea, dx_dw, dz_dw
+
+
+@jit
 def elastic_catenary_dV_dH(H: float, V: float, L0: float, EA: float, w: float) -> float:
     """dV/dH [-] of the elastic-catenary inverse at a fixed span (x_b, z_b), from the implicit
     derivatives of `irvine`: [x_V x_L0; z_V z_L0] [dV; dL0] = -[x_H; z_H] dH."""
@@ -863,6 +905,25 @@ def irvine_batch(H, V, L0, EA, w):
         for i in numba.prange(n):
             r = irvine(H[i], V[i], L0[i], EA[i], w[i])
             for k in range(9):
+                values[k, i] = r[k]
+    return values
+
+
+@jit(parallel=True)
+def irvine_parameter_derivatives_batch(H, V, L0, EA, w):
+    """`irvine_parameter_derivatives` on arrays (n,). Returns values (4, n), rows dx_dEA,
+    dz_dEA, dx_dw, dz_dw."""
+    n = H.size
+    values = np.empty((4, n))
+    if n < PARALLEL_MIN:
+        for i in range(n):
+            r = irvine_parameter_derivatives(H[i], V[i], L0[i], EA[i], w[i])
+            for k in range(4):
+                values[k, i] = r[k]
+    else:
+        for i in numba.prange(n):
+            r = irvine_parameter_derivatives(H[i], V[i], L0[i], EA[i], w[i])
+            for k in range(4):
                 values[k, i] = r[k]
     return values
 

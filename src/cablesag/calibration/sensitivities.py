@@ -4,8 +4,8 @@ Two layers, both analytic:
 
 1. **One cable** (Irvine's equations, fixed end forces): the derivatives of the end point
    (x_b, z_b) with respect to the axial stiffness EA and the weight per length w at fixed
-   (H, V, L0) (:func:`irvine_parameter_derivatives`), which the cable models do not have yet;
-   with the compliance and d(x, z)/dL0 of :func:`cablesag.cables.irvine` they give the change
+   (H, V, L0) (:func:`irvine_parameter_derivatives`, the compiled core's kernel); with the
+   compliance and d(x, z)/dL0 of :func:`cablesag.cables.irvine` they give the change
    of the cable's forces at a fixed pose, d(H, V)/dp = -C^-1 d(x, z)/dp
    (:func:`cable_force_sensitivities`).
 2. **The platform** (implicit differentiation of the equilibrium r(q, p) = 0): a parameter p
@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from cablesag._core.cables import irvine_parameter_derivatives_batch
+from cablesag._core.forward import world_stiffness_batch
 from cablesag._validation import FloatArray
 from cablesag.cables import irvine
 
@@ -34,13 +36,6 @@ __all__ = [
     "rotation_log_jacobian",
 ]
 
-# Below these arguments (asinh(e) - e)/e^2 and asinh(t) - t/sqrt(1 + t^2) come from their
-# series to e^11 and t^13: the direct forms lose ~6 eps/e^2 and ~3 eps/t^2 (relative) to
-# cancellation, the series' omitted terms ~0.1 e^12 and ~0.6 t^12: both ~1e-13 at 0.1.
-_SERIES_E = 0.1
-_SERIES_GAP = 0.1
-
-
 @dataclass(frozen=True)
 class IrvineParameterDerivatives:
     """d(x_b, z_b)/dEA and d(x_b, z_b)/dw of one cable at fixed H, V and L0.
@@ -52,52 +47,6 @@ class IrvineParameterDerivatives:
     dz_dEA: FloatArray
     dx_dw: FloatArray
     dz_dw: FloatArray
-
-
-def _asinh_m1_over_e2(e: FloatArray) -> FloatArray:
-    """(asinh(e) - e)/e^2 (0 at e = 0), without cancellation for small e."""
-    small = np.abs(e) < _SERIES_E
-    e2 = e * e
-    # asinh(e) = e - e^3/6 + 3 e^5/40 - 5 e^7/112 + 35 e^9/1152 - 63 e^11/2816 + 231 e^13/13312
-    series = e * (
-        -1.0 / 6.0
-        + e2
-        * (
-            3.0 / 40.0
-            + e2
-            * (-5.0 / 112.0 + e2 * (35.0 / 1152.0 + e2 * (-63.0 / 2816.0 + e2 * 231.0 / 13312.0)))
-        )
-    )
-    safe = np.where(small, 1.0, e)
-    direct = (np.arcsinh(safe) - safe) / (safe * safe)
-    return np.where(small, series, direct)
-
-
-def _asinh_gap(t: FloatArray) -> FloatArray:
-    """asinh(t) - t/sqrt(1 + t^2) for t >= 0, without cancellation near 0.
-
-    The cable models' ``asinh_gap`` (cables/_base.py, being moved into the compiled core)
-    switches to its series at 0.02, where the direct form keeps only ~1e-12; this one at 0.1
-    with two more terms (~1e-13). One of them should serve both once the core has it.
-    """
-    small = t < _SERIES_GAP
-    t2 = t * t
-    # t^3/3 - 3 t^5/10 + 15 t^7/56 - 35 t^9/144 + 315 t^11/1408 - 693 t^13/3328
-    series = (
-        t
-        * t2
-        * (
-            1.0 / 3.0
-            + t2
-            * (
-                -3.0 / 10.0
-                + t2
-                * (15.0 / 56.0 + t2 * (-35.0 / 144.0 + t2 * (315.0 / 1408.0 - t2 * 693.0 / 3328.0)))
-            )
-        )
-    )
-    direct = np.arcsinh(t) - t / np.sqrt(1.0 + t2)
-    return np.where(small, series, direct)
 
 
 def irvine_parameter_derivatives(
@@ -134,36 +83,9 @@ def irvine_parameter_derivatives(
     IrvineParameterDerivatives
         Arrays of the broadcast shape of the inputs.
     """
-    H, V, L0, EA, w = np.broadcast_arrays(
-        *(np.asarray(a, dtype=np.float64) for a in (H, V, L0, EA, w))
-    )
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        b = V - w * L0
-        ta = np.hypot(H, b)
-        tb = np.hypot(H, V)
-        tsum = ta + tb
-        h2 = H * H
-        vb = V * b
-        dx_dea = -H * L0 / (EA * EA)
-        dz_dea = -L0 * (V - 0.5 * w * L0) / (EA * EA)
-        # V b - T_A T_B = -(H^4 + H^2 (V^2 + b^2))/(T_A T_B + V b) when V b > 0
-        same = vb >= 0.0
-        cross = np.where(same, -(h2 * h2 + h2 * (V * V + b * b)) / (ta * tb + vb), vb - ta * tb)
-        dz_dw = -L0 * L0 / (2.0 * EA) + L0 * L0 * (cross - h2) / (ta * tsum * tsum)
-        # same sign (no low point inside): K as in the cable model's x_b, 1/T for w = 0
-        k = np.where(w == 0.0, 1.0 / tb, (V + b) / (V * ta + b * tb))
-        e = w * L0 * k
-        dx_same = H * L0 * L0 * k * (b / (ta * tsum) - k * _asinh_m1_over_e2(e))
-        # low point inside: V > 0 > b, so w > 0 and w L0 = V - b
-        ho = np.where(H > 0.0, H, 1.0)
-        wo = np.where(w > 0.0, w, 1.0)
-        gaps = _asinh_gap(np.abs(V) / ho) + _asinh_gap(np.abs(b) / ho)
-        dx_opp = -H * gaps / (wo * wo) + H * V * L0 * (V + b) / (wo * ta * tb * tsum)
-        dx_dw = np.where(same, dx_same, dx_opp)
-        # a vertical cable (H = 0) has x_b = 0 whatever w; a slack one folded at rest has
-        # T_A + T_B = 0: its z_b = L0 V/EA does not depend on w at V = 0
-        dx_dw = np.where(H == 0.0, 0.0, dx_dw)
-        dz_dw = np.where(tsum > 0.0, dz_dw, -L0 * L0 / (2.0 * EA))
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (H, V, L0, EA, w)))
+    values = irvine_parameter_derivatives_batch(*(_flat(a) for a in arrays))
+    dx_dea, dz_dea, dx_dw, dz_dw = (row.reshape(arrays[0].shape) for row in values)
     return IrvineParameterDerivatives(dx_dEA=dx_dea, dz_dEA=dz_dea, dx_dw=dx_dw, dz_dw=dz_dw)
 
 
@@ -248,7 +170,11 @@ def cable_force_sensitivities(
 
 
 def cable_world_stiffness(
-    sens: CableForceSensitivities, H: FloatArray, h: FloatArray, x_b: FloatArray
+    sens: CableForceSensitivities,
+    H: FloatArray,
+    h: FloatArray,
+    x_b: FloatArray,
+    L: FloatArray | None = None,
 ) -> FloatArray:
     """K_i = -df_i/dB_i of each cable in the world frame, shape (..., 3, 3) [N/m].
 
@@ -257,8 +183,9 @@ def cable_world_stiffness(
 
         K = dH/dx h h^T + dH/dz h e_z^T + dV/dx e_z h^T + dV/dz e_z e_z^T + (H/x_b)(I_h - h h^T).
 
-    For a vertical cable (x_b ~ 0) H/x_b is replaced by its limit dH/dx. Moving the anchor A
-    by dA is moving B by -dA: df_i/dA_i = K_i.
+    For a vertical cable (x_b <= 1e-9 max(L, 1)) H/x_b is replaced by its limit dH/dx. Moving
+    the anchor A by dA is moving B by -dA: df_i/dA_i = K_i. The formula is forward statics'
+    (the compiled core's ``world_force_stiffness``).
 
     Parameters
     ----------
@@ -270,23 +197,26 @@ def cable_world_stiffness(
         Horizontal unit vectors from A towards B.
     x_b : ndarray, shape (...)
         Horizontal spans [m].
+    L : ndarray, shape (...), optional
+        Chords [m] (for the vertical-cable test; default x_b).
     """
-    ez = np.array([0.0, 0.0, 1.0])
-    hh = h[..., :, None] * h[..., None, :]
-    hz = h[..., :, None] * ez
-    zh = ez[:, None] * h[..., None, :]
-    zz = np.outer(ez, ez)
-    flat = x_b < 1e-9
-    lateral = np.where(flat, sens.dH_dx, H / np.where(flat, 1.0, x_b))
-    ih = np.diag([1.0, 1.0, 0.0])
-    K: FloatArray = (
-        sens.dH_dx[..., None, None] * hh
-        + sens.dH_dz[..., None, None] * hz
-        + sens.dV_dx[..., None, None] * zh
-        + sens.dV_dz[..., None, None] * zz
-        + lateral[..., None, None] * (ih - hh)
-    )
+    shape = np.broadcast_shapes(np.shape(H), np.shape(x_b), np.shape(h)[:-1])
+    h = np.broadcast_to(np.asarray(h, dtype=np.float64), (*shape, 3))
+    args = [
+        np.broadcast_to(np.asarray(a, dtype=np.float64), shape)
+        for a in (H, sens.dH_dx, sens.dH_dz, sens.dV_dx, sens.dV_dz)
+    ]
+    span = np.broadcast_to(np.asarray(x_b, dtype=np.float64), shape)
+    chord = span if L is None else np.broadcast_to(np.asarray(L, dtype=np.float64), shape)
+    K: FloatArray = world_stiffness_batch(
+        *(_flat(a) for a in args), _flat(h[..., 0]), _flat(h[..., 1]), _flat(span), _flat(chord)
+    ).reshape(*shape, 3, 3)
     return K
+
+
+def _flat(a: FloatArray) -> FloatArray:
+    """The contiguous float64 (n,) array the core's batch kernels take."""
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
 
 
 def rotation_log_jacobian(v: FloatArray) -> FloatArray:

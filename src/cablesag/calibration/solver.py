@@ -400,7 +400,7 @@ def _pose_derivatives(pset: ParameterSet, sol: _Solution) -> FloatArray:
             F[:, :, k] = cable_column(dH, dV)
         elif e.name == "anchors":
             if K_cable is None:
-                K_cable = cable_world_stiffness(sens, H, g.h, g.x_b)
+                K_cable = cable_world_stiffness(sens, H, g.h, g.x_b, g.L)
             i, c = e.index
             df = K_cable[:, i, :, c]  # df_i/dA_i,c = K_i e_c
             F[:, :3, k] = df
