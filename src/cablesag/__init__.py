@@ -6,6 +6,7 @@ The main entry points are imported lazily so that ``import cablesag`` stays chea
 - :func:`inverse_kinematics` -- unstrained cable lengths for a pose, with every cable model;
 - :func:`tension_distribution` -- the cable tensions that hold a pose;
 - :func:`forward_statics` -- where the platform settles for given unstrained lengths;
+- :func:`ik_solver`, :func:`fk_solver` -- prepared one-pose solvers for a control loop;
 - :func:`wrench_feasible` -- the wrench-feasible workspace on a grid;
 - :func:`calibrate` -- cable stiffness, mass and geometry identified from measured poses.
 
@@ -27,8 +28,10 @@ _LAZY = {
     "inverse_kinematics": "cablesag.kinematics.inverse",
     "lengths_by_model": "cablesag.kinematics.inverse",
     "CableModelValidityWarning": "cablesag.kinematics.inverse",
+    "ik_solver": "cablesag.kinematics.inverse",
     "tension_distribution": "cablesag.statics.analysis",
     "forward_statics": "cablesag.kinematics.forward",
+    "fk_solver": "cablesag.kinematics.forward",
     "wrench_feasible": "cablesag.workspace",
     "calibrate": "cablesag.calibration",
 }

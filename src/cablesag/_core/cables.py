@@ -42,6 +42,9 @@ INVERSE_MAX_ITER = 50
 #: r - 1 of the tautest inextensible catenary represented (an unreachable length's placeholder)
 TAUT_LIMIT = 1e-15
 
+#: model codes of `model_inverse`, in the order of ``cablesag.cables.MODEL_NAMES``
+MASSLESS, ELASTIC, HEFTY_R1, HEFTY_R2, HEFTY_R3, CATENARY, ELASTIC_CATENARY = range(7)
+
 _NAN = math.nan
 # a caller's start whose first Newton step is larger than this (relative) is replaced by the
 # model's own start: Newton from there costs more than from the model's start
@@ -689,6 +692,22 @@ def elastic_catenary_inverse(
         it,
         CONVERGED if done else MAX_ITER,
     )
+
+
+@jit
+def model_inverse(
+    model: int, x_b: float, z_b: float, H: float, EA: float, w: float
+) -> tuple[float, float, float, float, int, int]:
+    """The inverse of the cable model ``model`` (`MASSLESS` ... `ELASTIC_CATENARY`) with the
+    horizontal tension H > 0 at the span x_b > 0: the inverse 6-tuple (L0, V, tension_A,
+    tension_B, iterations, status)."""
+    if model == MASSLESS or model == ELASTIC:
+        return straight_inverse(x_b, z_b, H, EA, model == ELASTIC)
+    if model == CATENARY:
+        return catenary_inverse(x_b, z_b, H, w)
+    if model == ELASTIC_CATENARY:
+        return elastic_catenary_inverse(x_b, z_b, H, EA, w)
+    return hefty_inverse(x_b, z_b, H, EA, w, model - HEFTY_R1 + 1)
 
 
 # ----- batch kernels: loops over the scalar kernels --------------------------------------

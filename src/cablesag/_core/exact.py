@@ -154,7 +154,6 @@ def exact_forces(bounds, converged, H, V, L0, x_b, w, tmin, tmax, tension_A, ten
     m = H.shape[0]
     status, worst = OK, -1
     worst_v = -math.inf
-    nu_max = -math.inf
     for i in range(m):
         tension_B[i] = hypot(H[i], V[i])
         tension_A[i] = hypot(H[i], V[i] - w[i] * L0[i])
@@ -171,11 +170,7 @@ def exact_forces(bounds, converged, H, V, L0, x_b, w, tmin, tmax, tension_A, ten
             H[i] = V[i] = tension_A[i] = tension_B[i] = math.nan
     elif status == OK:
         worst = -1
-    for i in range(m):
-        nu[i] = w[i] * x_b[i] / H[i]
-        if nu_max == nu_max and not nu[i] <= nu_max:  # NaN spreads, as numpy's max
-            nu_max = nu[i]
-    return status, worst, nu_max
+    return status, worst, lin.validity_nu(w, x_b, H, nu)
 
 
 @jit

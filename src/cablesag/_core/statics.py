@@ -166,6 +166,18 @@ def linear_analysis(
     return status, d_status, cable, value, bound, flag, residual
 
 
+@jit
+def validity_nu(w, x_b, H, nu):
+    """The validity indicator nu = w x_b / H (eq. 21) of each cable, written into nu (m,) [-],
+    and its largest value (eq. 35; NaN spreads, as numpy's max)."""
+    nu_max = -math.inf
+    for i in range(x_b.shape[0]):
+        nu[i] = w[i] * x_b[i] / H[i]
+        if nu_max == nu_max and not nu[i] <= nu_max:
+            nu_max = nu[i]
+    return nu_max
+
+
 # --------------------------------------------------------------------------------------------
 # Batches over poses. Pose inputs (``exits`` (1 or n, m, 3) [m], ``points`` (1 or n, 3) [m]: the
 # centre of mass where ``from_com``, else the platform origin; ``euler`` (1 or n, 3) [rad];
@@ -245,12 +257,8 @@ def linear_analysis_batch(
         failed += status != OK
         success[k] = status == OK
         positive = True
-        nu_max = -math.inf
+        nu_max = validity_nu(w, x_b, forces[H_ROW, k], forces[NU_ROW, k])
         for i in range(m):
-            nu = w[i] * x_b[i] / forces[H_ROW, k, i]
-            forces[NU_ROW, k, i] = nu
-            if nu_max == nu_max and not nu <= nu_max:  # NaN spreads, as numpy's max
-                nu_max = nu
             positive = positive and x_b[i] > 0.0 and forces[H_ROW, k, i] > 0.0
         reals[NU_MAX_ROW, k] = nu_max if status == OK else math.nan
         nonpositive += status == OK and not positive

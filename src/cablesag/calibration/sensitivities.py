@@ -36,6 +36,7 @@ __all__ = [
     "rotation_log_jacobian",
 ]
 
+
 @dataclass(frozen=True)
 class IrvineParameterDerivatives:
     """d(x_b, z_b)/dEA and d(x_b, z_b)/dw of one cable at fixed H, V and L0.

@@ -31,6 +31,8 @@ since that is where the simplified models lose accuracy (Sec. IV).
 from __future__ import annotations
 
 import functools
+import math
+import threading
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -40,10 +42,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cablesag import _batching, cables
-from cablesag._validation import FloatArray, as_float_array, check_choice
+from cablesag._core import exact as exact_core
+from cablesag._core import inverse as core
+from cablesag._core import statics as static_core
+from cablesag._validation import FloatArray, as_float_array, check_choice, total_mass
 from cablesag.cables import hefty
+from cablesag.geometry import on_exit_point_message
 from cablesag.robot.description import tensions_within_limits
 from cablesag.statics import analysis as static_analysis
+from cablesag.statics import distribution
 from cablesag.statics.analysis import StaticsResult
 
 __all__ = [
@@ -52,6 +59,8 @@ __all__ = [
     "CableModelValidityWarning",
     "InverseKinematicsResult",
     "InverseKinematicsSet",
+    "InverseKinematicsSolver",
+    "ik_solver",
     "inverse_kinematics",
     "lengths_by_model",
 ]
@@ -378,14 +387,7 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
         codes = status.reshape(-1, status.shape[-1])
         for i in np.flatnonzero(bad.reshape(-1)):
-            j = int(np.flatnonzero(codes[i] != cables.CONVERGED)[0])
-            code = int(codes[i, j])
-            text[i] = (
-                f"the {name} inverse did not converge"
-                if code == cables.MAX_ITER
-                else f"the {name} inverse has no valid answer at cable {j}: "
-                f"{cables.STATUS_MESSAGES[code]}"
-            )
+            text[i] = _model_failure(name, codes[i])
         reason = text.astype(str).reshape(shape)
     eta = np.maximum(tA, tB)
     eta /= feed.robot.EA
@@ -406,6 +408,15 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
         statics=statics,
     )
     return _batching.frozen_result(InverseKinematicsResult, fields)
+
+
+def _model_failure(name: str, status: np.ndarray) -> str:
+    """Why a model's inverse failed at a pose, from its cables' statuses (m,)."""
+    j = int(np.flatnonzero(status != cables.CONVERGED)[0])
+    code = int(status[j])
+    if code == cables.MAX_ITER:
+        return f"the {name} inverse did not converge"
+    return f"the {name} inverse has no valid answer at cable {j}: {cables.STATUS_MESSAGES[code]}"
 
 
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
@@ -451,6 +462,353 @@ def _threshold(name: str, value: float) -> float:
     if not out >= 0:
         raise ValueError(f"{name} must be a number >= 0 (inf: never warn), got {value!r}")
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# One pose in one kernel: a prepared `ik_solver`, and `inverse_kinematics` of a single pose
+
+_MODEL_CODES = {name: code for code, name in enumerate(cables.MODEL_NAMES)}
+_ANALYSIS_INDEX = {"massless": core.MASSLESS, "simplified": core.SIMPLIFIED, "exact": core.EXACT}
+
+
+def _constant(value: Any) -> np.ndarray:
+    """A read-only 0-d array, shared by the results of one-pose solves."""
+    a = np.asarray(value)
+    a.setflags(write=False)
+    return a
+
+
+_TRUE, _FALSE, _NO_REASON, _NO_ITERATIONS = (_constant(v) for v in (True, False, "", 0))
+_PLAIN = (float, int)  # the types of a point's or angles' plain numbers
+_NO_ANGLES = (0.0, 0.0, 0.0)
+_NO_WRENCH = (0.0,) * 6
+
+
+class _OnePose:
+    """A robot and the options of an inverse kinematics, checked and laid out once for the
+    core's one-pose kernel (`cablesag._core.inverse.ik_pose`), with its work space.
+
+    Not for the QP method (DAQP runs in Python, per pose: `inverse_kinematics` serves it).
+    One solve at a time (``lock``: the work space is shared).
+    """
+
+    def __init__(self, robot: Any, model: str, analysis: str, method: str, bounds: str) -> None:
+        names = tuple(cables.MODEL_NAMES) if model == "all" else (model,)
+        feeds = [_feeding_analysis(name, analysis) for name in names]
+        self.robot = robot
+        self.names = names
+        self.method, self.bounds = method, bounds
+        m, k = int(robot.m), len(names)
+        self.m, self.k = m, k
+        # (name, analysis, its index, the first of its lengths rows) per model
+        self.models = [
+            (name, a, _ANALYSIS_INDEX[a], core.LENGTHS_ROW + 5 * j)
+            for j, (name, a) in enumerate(zip(names, feeds, strict=True))
+        ]
+        self.analyses = [(a, _ANALYSIS_INDEX[a]) for a in dict.fromkeys(feeds)]
+        config = np.zeros(core.CONFIG_HEAD + 2 * k, dtype=np.int64)
+        config[core.METHOD] = distribution.METHOD_CODES[method]
+        config[core.BOUNDS] = static_analysis.BOUNDS_CODES[bounds]
+        config[core.MODELS] = k
+        for _, i in self.analyses:
+            config[core.MODELS + 1 + i] = 1
+        config[core.CONFIG_HEAD : core.CONFIG_HEAD + k] = [_MODEL_CODES[n] for n in names]
+        config[core.CONFIG_HEAD + k :] = [_ANALYSIS_INDEX[a] for a in feeds]
+        self.configs = (config, config.copy())  # (from the origin, from the centre of mass)
+        self.configs[1][core.FROM_COM] = 1
+        self.max_iter = -1
+        self.robot_array = np.concatenate(
+            [
+                np.asarray(a, dtype=np.float64).reshape(-1)
+                for a in (
+                    robot.anchors, robot.attachments, robot.w, robot.EA, robot.tension_min,
+                    robot.tension_max, robot.com,
+                )
+            ]
+        )  # fmt: skip
+        self.rows = (int(core.out_rows(k)), m)
+        self.scalars = int(core.scalars_size(k))
+        self.ints = int(core.ints_size(m, k))
+        self.buf = np.empty(core.work_size(m))
+        self.flags = np.zeros(3 * m, dtype=bool)
+        self.lock = threading.Lock()
+
+    def solve(self, pose: FloatArray, from_com: bool) -> dict[str, InverseKinematicsResult] | None:
+        """Every model's result at one pose (``pose``: the kernel's `POSE_SIZE` floats, point
+        [m], Euler angles [rad], weight -M g [N], applied wrench [N, N m]: the results keep
+        its angles), or None where a feasible analysis has a cable with x_b <= 0 or H <= 0
+        (the caller then takes the batch path, whose checks say what is wrong)."""
+        rows = np.empty(self.rows)
+        scalars = np.empty(self.scalars)
+        ints = np.empty(self.ints, dtype=np.int64)
+        max_iter = static_analysis.exact_max_iter()
+        config = self.configs[from_com]
+        with self.lock:
+            if max_iter != self.max_iter:
+                for c in self.configs:
+                    c[core.MAX_ITER] = max_iter
+                self.max_iter = max_iter
+            first, nonpositive, every = core.ik_pose(
+                config, self.robot_array, pose, rows, scalars, ints, self.buf, self.flags
+            )
+        if first >= 0:
+            raise ValueError(on_exit_point_message(self.robot, int(first), ()))
+        if nonpositive:
+            return None
+        geometry = (scalars[:3], pose[core.EULER : core.EULER + 3], rows[0], rows[1], rows[2])
+        statics = {
+            a: self._statics(a, i, rows, scalars, ints, geometry, max_iter)
+            for a, i in self.analyses
+        }
+        results = {}
+        nu_max = scalars[core.REALS + exact_core.NU_MAX_ROW :: 4]  # (one per analysis)
+        eta_max = scalars[core.ETA_MAX :]
+        for j, (name, a, i, r) in enumerate(self.models):
+            st = statics[a]
+            feasible, reason = st.feasible, st.reason
+            if not every and feasible:
+                status = ints[core.STATUS :].reshape(self.k, self.m)[j]
+                if (status != cables.CONVERGED).any():
+                    feasible, reason = _FALSE, _constant(_model_failure(name, status))
+            results[name] = _batching.frozen_result(
+                InverseKinematicsResult,
+                dict(
+                    model=name,
+                    analysis=a,
+                    L0=rows[r],
+                    H=st.H,
+                    V=rows[r + 1],
+                    tension_A=rows[r + 2],
+                    tension_B=rows[r + 3],
+                    nu=rows[core.FORCES_ROW + 5 * i + static_core.NU_ROW],
+                    eta=rows[r + 4],
+                    nu_max=nu_max[i, ...],
+                    eta_max=eta_max[j, ...],
+                    feasible=feasible,
+                    reason=reason,
+                    statics=st,
+                ),
+            )
+        return results
+
+    def _statics(
+        self,
+        analysis: str,
+        i: int,
+        rows: FloatArray,
+        scalars: FloatArray,
+        ints: np.ndarray,
+        geometry: tuple[FloatArray, ...],
+        max_iter: int,
+    ) -> StaticsResult:
+        """The `StaticsResult` of analysis ``analysis`` (its index i) at the pose."""
+        f = core.FORCES_ROW + 5 * i
+        H, tension_B = rows[f + static_core.H_ROW], rows[f + static_core.TENSION_B_ROW]
+        c = exact_core.CODE_ROWS * i
+        code = int(ints[c + exact_core.STATUS_ROW])
+        ok = code == static_core.OK
+        robot = self.robot
+        if analysis == "massless":
+            bounds, bounded = "tension", tension_B
+        else:
+            bounds = self.bounds
+            bounded = H if bounds == "H" else tension_B
+        r = core.REALS + 4 * i
+        if ok:
+            reason = _NO_REASON
+        elif analysis == "exact":
+            text = static_analysis.exact_reason(
+                robot, self.method, bounds, ints[c : c + exact_core.CODE_ROWS],
+                scalars[r : r + 4], bounded, max_iter,
+            )  # fmt: skip
+            reason = _constant(text)
+        else:
+            reason = _constant(
+                static_analysis.linear_reason(
+                    analysis, self.method, code, int(ints[c + exact_core.DIST_STATUS_ROW]),
+                    int(ints[c + exact_core.CABLE_ROW]),
+                    float(scalars[r + exact_core.VALUE_ROW]),
+                    float(scalars[r + exact_core.BOUND_ROW]),
+                    int(ints[c + exact_core.FLAG_ROW]),
+                )
+            )  # fmt: skip
+        if analysis == "exact":
+            success = _TRUE if code in (exact_core.OK, exact_core.BOUND_VIOLATED) else _FALSE
+            iterations = ints[c + exact_core.ITERATIONS_ROW, ...]
+        else:
+            success = _TRUE if ok else _FALSE
+            iterations = _NO_ITERATIONS
+        position, euler, x_b, z_b, L = geometry
+        return _batching.frozen_result(
+            StaticsResult,
+            dict(
+                analysis=analysis,
+                method=self.method,
+                bounds=bounds,
+                H=H,
+                V=rows[f + static_core.V_ROW],
+                tension_B=tension_B,
+                tension_A=rows[f + static_core.TENSION_A_ROW],
+                bounded=bounded,
+                lower=robot.tension_min,
+                upper=robot.tension_max,
+                success=success,
+                feasible=_TRUE if ok else _FALSE,
+                status=ints[c + exact_core.STATUS_ROW, ...],
+                reason=reason,
+                iterations=iterations,
+                residual=scalars[r + exact_core.RESIDUAL_ROW, ...],
+                position=position,
+                euler=euler,
+                x_b=x_b,
+                z_b=z_b,
+                L=L,
+            ),
+        )
+
+
+class InverseKinematicsSolver:
+    """Inverse kinematics of one pose at a time, with the robot and options checked once.
+
+    Made by `ik_solver`. ``solve(com=None, position=None, euler=(0, 0, 0), mass=None)``
+    returns what `inverse_kinematics` returns for that one pose (an
+    `InverseKinematicsResult`, or with ``model="all"`` an `InverseKinematicsSet`), with the
+    same numbers; only the pose and the mass are checked per call. It issues no
+    `CableModelValidityWarning` (a control loop reads ``nu_max`` and ``eta_max``).
+
+    Safe to call from several threads: a lock serialises the calls of one solver (its work
+    space is its own); for parallel solves, use one solver per thread. A call allocates its
+    result and nothing else (the QP method runs DAQP in Python, per call, as
+    `inverse_kinematics` does).
+    """
+
+    def __init__(
+        self, robot: Any, *, model: str = "hefty-r2", analysis: str = "simplified",
+        method: str = "polygon",
+    ) -> None:  # fmt: skip
+        check_choice("model", model, (*cables.MODEL_NAMES, "all"))
+        static_analysis.check_options(analysis, method, "H")
+        robot.require_point_model("ik_solver")
+        self.robot = robot
+        self.model, self.analysis, self.method = model, analysis, method
+        self._one = None if method == "qp" else _OnePose(robot, model, analysis, method, "H")
+        self._weight = -robot.gravity * robot.mass
+        self._all = model == "all"
+
+    def __call__(
+        self,
+        com: ArrayLike | None = None,
+        position: ArrayLike | None = None,
+        euler: ArrayLike = _NO_ANGLES,
+        mass: ArrayLike | None = None,
+    ) -> InverseKinematicsResult | InverseKinematicsSet:
+        """Inverse kinematics of one pose: ``com`` (centre of mass) or ``position`` (platform
+        origin) (3,) [m], ``euler`` (3,) [rad], ``mass`` the total moving mass [kg] (default
+        the platform's own)."""
+        if (com is None) == (position is None) or self._one is None:
+            return self._general(com, position, euler, mass)
+        from_com = com is not None
+        point = _three(com if from_com else position)
+        angles = _NO_ANGLES if euler is _NO_ANGLES else _three(euler)
+        if point is None or angles is None:
+            return self._general(com, position, euler, mass)
+        robot = self.robot
+        if mass is None:
+            weight = self._weight
+        elif type(mass) is float and robot.mass <= mass < math.inf:
+            weight = -robot.gravity * mass
+        else:
+            total = total_mass(robot, mass)
+            if total.ndim != 0:
+                return self._general(com, position, euler, mass)
+            weight = -robot.gravity * float(total)
+        results = self._one.solve(np.array((*point, *angles, weight, *_NO_WRENCH)), from_com)
+        if results is None:
+            return self._general(com, position, euler, mass)
+        if self._all:
+            return InverseKinematicsSet(results)
+        return results[self.model]
+
+    solve = __call__
+
+    def _general(
+        self, com: Any, position: Any, euler: Any, mass: Any
+    ) -> InverseKinematicsResult | InverseKinematicsSet:
+        """The checked path of `inverse_kinematics`, for one pose (its errors for bad input;
+        the QP method)."""
+        for name, value in (("com", com), ("position", position), ("euler", euler)):
+            if value is not None and np.ndim(value) > 1:
+                raise ValueError(
+                    f"{name} must be one pose (shape (3,)) for the prepared solver, got shape "
+                    f"{np.shape(value)}: use inverse_kinematics for batches"
+                )
+        if mass is not None and np.ndim(mass) != 0:
+            raise ValueError(
+                f"mass must be one total moving mass [kg] for the prepared solver, got shape "
+                f"{np.shape(mass)}: use inverse_kinematics for batches"
+            )
+        return inverse_kinematics(
+            self.robot, com=com, position=position, euler=euler, mass=mass, model=self.model,
+            analysis=self.analysis, method=self.method, nu_warn=math.inf, eta_warn=math.inf,
+        )  # fmt: skip
+
+
+def _three(value: Any) -> tuple[float, float, float] | None:
+    """A point or angles (3,) as three floats, without checks where it is plainly one (a
+    tuple or list of three finite floats or ints, or a finite float64 array (3,)); None
+    otherwise (the checked path then says what is wrong)."""
+    if type(value) is np.ndarray:
+        if value.dtype != np.float64 or value.shape != (3,):
+            return None
+        value = value.tolist()
+    elif type(value) not in (tuple, list) or len(value) != 3:
+        return None
+    x, y, z = value
+    if type(x) in _PLAIN and type(y) in _PLAIN and type(z) in _PLAIN:
+        if math.isfinite(x + y + z):
+            return x, y, z
+    return None
+
+
+def ik_solver(
+    robot: Any,
+    *,
+    model: str = "hefty-r2",
+    analysis: str = "simplified",
+    method: str = "polygon",
+) -> InverseKinematicsSolver:
+    """A prepared inverse-kinematics solver for a control loop: the robot and the options are
+    checked once, and ``solve(com=..., euler=..., mass=...)`` solves one pose in one compiled
+    kernel (see `InverseKinematicsSolver`).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (``cablesag.load_robot``).
+    model : str
+        Cable model (``cablesag.cables.MODEL_NAMES``), or ``"all"``.
+    analysis : {"simplified", "massless", "exact"}
+        Static analysis giving the forces (as in `inverse_kinematics`).
+    method : {"polygon", "closed-form", "improved-closed-form", "qp"}
+        Tension distribution method.
+
+    Returns
+    -------
+    InverseKinematicsSolver
+        ``solve(com=None, position=None, euler=(0, 0, 0), mass=None)`` returns an
+        `InverseKinematicsResult` (or an `InverseKinematicsSet` for ``model="all"``) of one
+        pose, equal to `inverse_kinematics`'s.
+
+    Examples
+    --------
+    >>> import cablesag
+    >>> robot = cablesag.load_robot("cogiro")
+    >>> solve = cablesag.ik_solver(robot, model="hefty-r2")
+    >>> r = solve(com=(0.0, 0.0, 1.0), mass=210.0)
+    >>> r.L0.shape, bool(r.feasible)
+    ((8,), True)
+    """
+    return InverseKinematicsSolver(robot, model=model, analysis=analysis, method=method)
 
 
 def inverse_kinematics(
@@ -527,6 +885,13 @@ def inverse_kinematics(
     wanted = names if model == "all" else (model,)
     static_analysis.check_options(analysis, method, bounds)
     poses = static_analysis.prepare_poses(robot, com, position, euler, mass, applied)
+    if poses.shape == () and method != "qp":
+        # one pose: the core's one-pose kernel (the prepared solver's), the same numbers
+        pose = np.concatenate((poses.point[0], poses.euler[0], poses.weight[:1], poses.applied[0]))
+        one = _OnePose(robot, model, analysis, method, bounds).solve(pose, poses.from_com)
+        if one is not None:
+            _warn(one, nu_warn, eta_warn)
+            return InverseKinematicsSet(one) if model == "all" else one[model]
     feeds = {name: _feeding_analysis(name, analysis) for name in wanted}
     needed = tuple(a for a in static_analysis.ANALYSES if a in feeds.values())
     solved = static_analysis.solve(robot, poses, needed, method, bounds)

@@ -86,7 +86,13 @@ X_B_MIN = core.X_B_MIN  # [m] below this span a cable counts as vertical (L / x_
 _ANALYSIS_CODES = {"massless": core.MASSLESS, "simplified": core.SIMPLIFIED}
 _NO_ROTATION = np.zeros(3)  # the default orientation, and no applied wrench (never written)
 _NO_WRENCH = np.zeros(6)
-_BOUNDS_CODES = {"H": core.BOUNDS_H, "tension_B": core.BOUNDS_TENSION_B}
+BOUNDS_CODES = {"H": core.BOUNDS_H, "tension_B": core.BOUNDS_TENSION_B}
+"""The core's code of each bounds option (internal interface)."""
+
+
+def exact_max_iter() -> int:
+    """The exact analysis' Newton iteration limit (internal interface; read at each call)."""
+    return _EXACT_MAX_ITER
 
 
 @dataclass(frozen=True, eq=False)
@@ -405,7 +411,7 @@ def _linear(
     forces_f, codes_f = forces.reshape(5, n, m), codes.reshape(4, n)
     success_f, reals_f = success.reshape(n), reals.reshape(4, n)
     code = _ANALYSIS_CODES[analysis]
-    bounds_code = _BOUNDS_CODES[bounds]
+    bounds_code = BOUNDS_CODES[bounds]
     method_code = distribution.METHOD_CODES[method]
     robot_args = (robot.w, robot.tension_min, robot.tension_max)
     bad = [(n, -1)]
@@ -594,7 +600,7 @@ def _exact(
     reals = np.empty((4, *shape))
     forces_f, codes_f = forces.reshape(5, n, m), codes.reshape(core_exact.CODE_ROWS, n)
     success_f, reals_f = success.reshape(n), reals.reshape(4, n)
-    bounds_code = _BOUNDS_CODES[bounds]
+    bounds_code = BOUNDS_CODES[bounds]
     method_code = distribution.METHOD_CODES[method]
     robot_args = (robot.w, robot.EA, robot.tension_min, robot.tension_max)
     max_iter = _EXACT_MAX_ITER
