@@ -309,3 +309,16 @@ def test_tracker_refuses_bad_lengths_and_masses(robot):
         track(np.full(robot.m - 1, 5.0))
     with pytest.raises(ValueError, match="L0"):
         track([5.0] * (robot.m - 1) + [float("nan")])
+
+
+def test_one_pose_inverse_kinematics_follows_the_robot_it_is_given(robot):
+    """The one-pose path keeps each robot's layout: another robot gets its own numbers."""
+    stiffer = robot.replace(EA=2.0 * np.asarray(robot.EA), w=1.5 * np.asarray(robot.w))
+    for r in (robot, stiffer, robot, stiffer):
+        got = inverse_kinematics(r, com=(0.5, 0.5, 1.5), mass=MASS, analysis="exact",
+                                 model="elastic-catenary")  # fmt: skip
+        ref = inverse_kinematics(r, com=[(0.5, 0.5, 1.5)], mass=MASS, analysis="exact",
+                                 model="elastic-catenary")  # fmt: skip
+        assert_same(got, ref, 0)
+    one = inverse_kinematics(robot, com=(0.5, 0.5, 1.5), mass=MASS).L0
+    assert np.abs(one - inverse_kinematics(stiffer, com=(0.5, 0.5, 1.5), mass=MASS).L0).max() > 1e-4

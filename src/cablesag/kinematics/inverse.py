@@ -498,13 +498,19 @@ class _OnePose:
         self.robot = robot
         self.names = names
         self.method, self.bounds = method, bounds
+        self.lower, self.upper = robot.tension_min, robot.tension_max
         m, k = int(robot.m), len(names)
         self.m, self.k = m, k
-        # (name, analysis, its index, the first of its lengths rows) per model
+        # per model: its name, its analysis, its first lengths row, the analysis' nu row and
+        # the scalars' index of nu_max and of the model's eta_max
         self.models = [
-            (name, a, _ANALYSIS_INDEX[a], core.LENGTHS_ROW + 5 * j)
+            (
+                name, a, core.LENGTHS_ROW + 5 * j,
+                core.FORCES_ROW + 5 * _ANALYSIS_INDEX[a] + static_core.NU_ROW,
+                core.REALS + 4 * _ANALYSIS_INDEX[a] + exact_core.NU_MAX_ROW, core.ETA_MAX + j,
+            )
             for j, (name, a) in enumerate(zip(names, feeds, strict=True))
-        ]
+        ]  # fmt: skip
         self.analyses = [(a, _ANALYSIS_INDEX[a]) for a in dict.fromkeys(feeds)]
         config = np.zeros(core.CONFIG_HEAD + 2 * k, dtype=np.int64)
         config[core.METHOD] = distribution.METHOD_CODES[method]
@@ -561,9 +567,7 @@ class _OnePose:
             for a, i in self.analyses
         }
         results = {}
-        nu_max = scalars[core.REALS + exact_core.NU_MAX_ROW :: 4]  # (one per analysis)
-        eta_max = scalars[core.ETA_MAX :]
-        for j, (name, a, i, r) in enumerate(self.models):
+        for j, (name, a, r, nu, nu_max, eta_max) in enumerate(self.models):
             st = statics[a]
             feasible, reason = st.feasible, st.reason
             if not every and feasible:
@@ -572,22 +576,22 @@ class _OnePose:
                     feasible, reason = _FALSE, _constant(_model_failure(name, status))
             results[name] = _batching.frozen_result(
                 InverseKinematicsResult,
-                dict(
-                    model=name,
-                    analysis=a,
-                    L0=rows[r],
-                    H=st.H,
-                    V=rows[r + 1],
-                    tension_A=rows[r + 2],
-                    tension_B=rows[r + 3],
-                    nu=rows[core.FORCES_ROW + 5 * i + static_core.NU_ROW],
-                    eta=rows[r + 4],
-                    nu_max=nu_max[i, ...],
-                    eta_max=eta_max[j, ...],
-                    feasible=feasible,
-                    reason=reason,
-                    statics=st,
-                ),
+                {
+                    "model": name,
+                    "analysis": a,
+                    "L0": rows[r],
+                    "H": st.H,
+                    "V": rows[r + 1],
+                    "tension_A": rows[r + 2],
+                    "tension_B": rows[r + 3],
+                    "nu": rows[nu],
+                    "eta": rows[r + 4],
+                    "nu_max": scalars[nu_max, ...],
+                    "eta_max": scalars[eta_max, ...],
+                    "feasible": feasible,
+                    "reason": reason,
+                    "statics": st,
+                },
             )
         return results
 
@@ -603,22 +607,22 @@ class _OnePose:
     ) -> StaticsResult:
         """The `StaticsResult` of analysis ``analysis`` (its index i) at the pose."""
         f = core.FORCES_ROW + 5 * i
-        H, tension_B = rows[f + static_core.H_ROW], rows[f + static_core.TENSION_B_ROW]
         c = exact_core.CODE_ROWS * i
+        r = core.REALS + 4 * i
+        H, tension_B = rows[f + static_core.H_ROW], rows[f + static_core.TENSION_B_ROW]
         code = int(ints[c + exact_core.STATUS_ROW])
         ok = code == static_core.OK
-        robot = self.robot
+        exact = analysis == "exact"
         if analysis == "massless":
             bounds, bounded = "tension", tension_B
         else:
             bounds = self.bounds
             bounded = H if bounds == "H" else tension_B
-        r = core.REALS + 4 * i
         if ok:
             reason = _NO_REASON
-        elif analysis == "exact":
+        elif exact:
             text = static_analysis.exact_reason(
-                robot, self.method, bounds, ints[c : c + exact_core.CODE_ROWS],
+                self.robot, self.method, bounds, ints[c : c + exact_core.CODE_ROWS],
                 scalars[r : r + 4], bounded, max_iter,
             )  # fmt: skip
             reason = _constant(text)
@@ -632,39 +636,58 @@ class _OnePose:
                     int(ints[c + exact_core.FLAG_ROW]),
                 )
             )  # fmt: skip
-        if analysis == "exact":
-            success = _TRUE if code in (exact_core.OK, exact_core.BOUND_VIOLATED) else _FALSE
-            iterations = ints[c + exact_core.ITERATIONS_ROW, ...]
+        if ok:
+            success = _TRUE
+        elif exact:
+            success = _TRUE if code == exact_core.BOUND_VIOLATED else _FALSE
         else:
-            success = _TRUE if ok else _FALSE
-            iterations = _NO_ITERATIONS
+            success = _FALSE
         position, euler, x_b, z_b, L = geometry
         return _batching.frozen_result(
             StaticsResult,
-            dict(
-                analysis=analysis,
-                method=self.method,
-                bounds=bounds,
-                H=H,
-                V=rows[f + static_core.V_ROW],
-                tension_B=tension_B,
-                tension_A=rows[f + static_core.TENSION_A_ROW],
-                bounded=bounded,
-                lower=robot.tension_min,
-                upper=robot.tension_max,
-                success=success,
-                feasible=_TRUE if ok else _FALSE,
-                status=ints[c + exact_core.STATUS_ROW, ...],
-                reason=reason,
-                iterations=iterations,
-                residual=scalars[r + exact_core.RESIDUAL_ROW, ...],
-                position=position,
-                euler=euler,
-                x_b=x_b,
-                z_b=z_b,
-                L=L,
-            ),
+            {
+                "analysis": analysis,
+                "method": self.method,
+                "bounds": bounds,
+                "H": H,
+                "V": rows[f + static_core.V_ROW],
+                "tension_B": tension_B,
+                "tension_A": rows[f + static_core.TENSION_A_ROW],
+                "bounded": bounded,
+                "lower": self.lower,
+                "upper": self.upper,
+                "success": success,
+                "feasible": _TRUE if ok else _FALSE,
+                "status": ints[c + exact_core.STATUS_ROW, ...],
+                "reason": reason,
+                "iterations": ints[c + exact_core.ITERATIONS_ROW, ...] if exact else _NO_ITERATIONS,
+                "residual": scalars[r + exact_core.RESIDUAL_ROW, ...],
+                "position": position,
+                "euler": euler,
+                "x_b": x_b,
+                "z_b": z_b,
+                "L": L,
+            },
         )
+
+
+#: how many robots and options `inverse_kinematics` keeps laid out for its one-pose path
+ONE_POSE_CACHE = 8
+_one_poses: dict[tuple[int, str, str, str, str], _OnePose] = {}
+
+
+def _one_pose(robot: Any, model: str, analysis: str, method: str, bounds: str) -> _OnePose:
+    """The laid-out robot and options of a one-pose `inverse_kinematics`, kept for the next
+    call with the same robot object (robots are immutable; a kept entry holds its robot, so
+    that its id is not reused while kept)."""
+    key = (id(robot), model, analysis, method, bounds)
+    one = _one_poses.get(key)
+    if one is None or one.robot is not robot:
+        one = _OnePose(robot, model, analysis, method, bounds)
+        if len(_one_poses) >= ONE_POSE_CACHE:
+            _one_poses.pop(next(iter(_one_poses), key), None)  # the oldest
+        _one_poses[key] = one
+    return one
 
 
 class InverseKinematicsSolver:
@@ -888,7 +911,7 @@ def inverse_kinematics(
     if poses.shape == () and method != "qp":
         # one pose: the core's one-pose kernel (the prepared solver's), the same numbers
         pose = np.concatenate((poses.point[0], poses.euler[0], poses.weight[:1], poses.applied[0]))
-        one = _OnePose(robot, model, analysis, method, bounds).solve(pose, poses.from_com)
+        one = _one_pose(robot, model, analysis, method, bounds).solve(pose, poses.from_com)
         if one is not None:
             _warn(one, nu_warn, eta_warn)
             return InverseKinematicsSet(one) if model == "all" else one[model]
