@@ -37,6 +37,7 @@ from scipy.optimize import fsolve
 from cablesag import cables
 from cablesag._core import cables as core
 from cablesag.cables import irvine
+from timing import median_of
 
 os.environ["PYTHONBREAKPOINT"] = "0"  # MoorPy calls breakpoint() on some error paths
 
@@ -111,17 +112,6 @@ def fsolve_loop(c, idx):
     return H
 
 
-def median_time(fn, repeat: int = 2000) -> float:
-    """Median wall time [s] of ``fn()`` over ``repeat`` calls after a warm-up call."""
-    fn()
-    times = np.empty(repeat)
-    for k in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times[k] = time.perf_counter() - t0
-    return float(np.median(times))
-
-
 def scaling(c, f) -> None:
     """Batch kernels on one thread and on all of them (numba.set_num_threads)."""
     n = c["x_b"].size
@@ -172,7 +162,7 @@ def one_pose(seed: int) -> None:
     ]  # fmt: skip
     print("one pose (8 cables of CoGiRo's size), median of 2000 calls")
     for name, fn in rows:
-        print(f"  {name:46s} {median_time(fn) * 1e6:8.1f} us")
+        print(f"  {name:46s} {median_of(fn, 2000, warmup=1) * 1e6:8.1f} us")
 
 
 _FIRST_CALL = """

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable
 
 import numpy as np
 from rich.console import Console
@@ -34,18 +33,9 @@ import cablesag
 from cablesag import _batching, geometry
 from cablesag.statics.distribution import METHODS, distribute, feasible
 from first_call import report
+from timing import best_of
 
 MASS = 500.0  # [kg]
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    """Best wall time of ``repeat`` calls [s]."""
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return float(best)
 
 
 def random_poses(robot, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

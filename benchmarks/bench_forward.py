@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from collections.abc import Callable
 
 import numpy as np
 from scipy.optimize import fsolve, least_squares
@@ -36,20 +35,11 @@ import cablesag
 from cablesag import cables, geometry
 from cablesag.kinematics.forward import forward_statics, workspace_centre
 from cablesag.trajectories import through_waypoints
+from timing import best_of
 
 MASS = 210.0  # [kg], the paper's Table I
 QUIET = {"nu_warn": math.inf, "eta_warn": math.inf}
 WAYPOINTS = np.array([[-4.0, -3.0, 0.8], [4.0, -2.5, 1.2], [3.5, 3.0, 0.7], [-4.5, 2.5, 1.1]])
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    """Best wall time of ``repeat`` calls [s]."""
-    best = math.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def trajectory(n: int) -> np.ndarray:

@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
-from collections.abc import Callable
 
 import numpy as np
 from scipy.optimize import fsolve, linprog, minimize
@@ -36,32 +35,10 @@ import cablesag
 from cablesag.kinematics.inverse import CableModelValidityWarning, inverse_kinematics
 from cablesag.statics.analysis import tension_distribution
 from first_call import report
+from timing import best_of, median_of
 
 MASS = 210.0  # [kg], the paper's Table I
 IK_FIRST_CALL = "cablesag.inverse_kinematics(robot, com=(0.0, 0.0, 1.0), mass=210.0)"
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    """Best wall time of ``repeat`` calls [s]."""
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return float(best)
-
-
-def median_of(fn: Callable[[], object], repeat: int, warmup: int = 20) -> float:
-    """Median wall time of ``repeat`` calls after ``warmup`` ones [s]: what one call costs a
-    user who calls it again and again (the best of them hides the machine's jitter)."""
-    for _ in range(warmup):
-        fn()
-    times = np.empty(repeat)
-    for i in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times[i] = time.perf_counter() - t0
-    return float(np.median(times))
 
 
 # --------------------------------------------------------------------------------------------
