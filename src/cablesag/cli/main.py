@@ -11,7 +11,7 @@ from cablesag import __version__
 
 # Each name is a module ``cablesag.cli.<name>`` exposing ``register(subparsers)``; the parser it
 # adds sets ``func`` (args -> exit code) as its default.
-COMMANDS = ("robots", "show", "ik", "fk", "calibrate", "workspace", "reproduce")
+COMMANDS = ("robots", "show", "ik", "fk", "calibrate", "workspace", "reproduce", "cache")
 
 
 def build_parser() -> argparse.ArgumentParser:
