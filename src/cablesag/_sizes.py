@@ -38,6 +38,9 @@ __all__ = [
 # coefficients are about 1.4 times that. A distribution returns its null-space basis, m (m - n)
 # per pose (7.8 m^2 bytes measured at m = 60 with the QP, 0.95 kB at m = 8).
 _POSE = (0, 520, 3000)
+# Over swivel pulleys every analysis and every model also keeps its exit points, wrap angles
+# and free lengths (40 bytes per cable each), and the attachment points.
+_POSE_PULLEYS = (0, 900, 3000)
 _DISTRIBUTION = (11, 0, 1500)
 _FORWARD = (0, 1200, 2000)
 # A workspace sweep keeps per point a mask (1 byte) and a margin (8 bytes) of each region;
@@ -74,18 +77,20 @@ def _check_batch(n: int, m: int, coefficients: tuple[int, int, int], what: str, 
     )
 
 
-def pose_bytes(n: int, m: int) -> int:
+def pose_bytes(n: int, m: int, *, pulleys: bool = False) -> int:
     """Memory of a static analysis or inverse kinematics of ``n`` poses of ``m`` cables
-    [bytes], the worst case (every model, massless and simplified analyses together)."""
-    return n * _quadratic(_POSE, m)
+    [bytes], the worst case (every model, massless and simplified analyses together;
+    ``pulleys``: a robot with swivel pulleys)."""
+    return n * _quadratic(_POSE_PULLEYS if pulleys else _POSE, m)
 
 
-def check_poses(n: int, m: int) -> None:
-    """Refuse a batch of poses whose analysis would not fit in memory."""
+def check_poses(n: int, m: int, *, pulleys: bool = False) -> None:
+    """Refuse a batch of poses whose analysis would not fit in memory (``pulleys``: a robot
+    with swivel pulleys)."""
     _check_batch(
         n,
         m,
-        _POSE,
+        _POSE_PULLEYS if pulleys else _POSE,
         "a batch of {n} poses of a {m}-cable robot",
         "split it into batches of at most {most} poses",
     )

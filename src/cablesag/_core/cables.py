@@ -649,6 +649,45 @@ def elastic_catenary_inverse(
     )
 
 
+# ----- every model's inverse by its code (for kernels that take the model as an argument) -
+
+#: model codes: the index of each model in ``cablesag.cables.MODEL_NAMES``
+MODEL_MASSLESS = 0
+MODEL_ELASTIC = 1
+MODEL_HEFTY_R1 = 2
+MODEL_HEFTY_R2 = 3
+MODEL_HEFTY_R3 = 4
+MODEL_CATENARY = 5
+MODEL_ELASTIC_CATENARY = 6
+
+
+@jit
+def model_inverse(
+    model: int, x_b: float, z_b: float, H: float, EA: float, w: float
+) -> tuple[float, float, float, float, int, int]:
+    """The inverse kernel of the model with code ``model`` (x_b > 0, H > 0).
+    Returns L0, V, tension_A, tension_B, iterations, status."""
+    if model == MODEL_MASSLESS or model == MODEL_ELASTIC:
+        return straight_inverse(x_b, z_b, H, EA, model == MODEL_ELASTIC)
+    if model == MODEL_CATENARY:
+        return catenary_inverse(x_b, z_b, H, w)
+    if model == MODEL_ELASTIC_CATENARY:
+        return elastic_catenary_inverse(x_b, z_b, H, EA, w)
+    return hefty_inverse(x_b, z_b, H, EA, w, model - MODEL_HEFTY_R1 + 1)
+
+
+@jit
+def model_stretches(model: int) -> bool:
+    """Whether the model's length shrinks under tension (its L0 depends on EA): elastic,
+    hefty-r2, hefty-r3 and the elastic catenary."""
+    return (
+        model == MODEL_ELASTIC
+        or model == MODEL_HEFTY_R2
+        or model == MODEL_HEFTY_R3
+        or model == MODEL_ELASTIC_CATENARY
+    )
+
+
 # ----- batch kernels: loops over the scalar kernels --------------------------------------
 # Each loops over flat arrays of one length n: serially below PARALLEL_MIN elements (one
 # pose's cables cost only the call), with numba.prange from there on. Results come in one

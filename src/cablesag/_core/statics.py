@@ -6,8 +6,17 @@ Simplified (eq. 20, 23): V = H z_b / x_b + w L / 2 makes the equilibrium linear 
 W diag(L / x_b) H = -w_ext + sum_i (w_i L_i / 2) [e_z; Rb_i x e_z], with bounds on H (eq. 24)
 or on the tension at B. Forces are those of ``docs/glossary.md``: the force of cable i on the
 platform is -(H_i h_i + V_i e_z). Codes: analyses MASSLESS, SIMPLIFIED; bounds BOUNDS_H,
-BOUNDS_TENSION_B; per-pose status OK, DISTRIBUTION_FAILED, VERTICAL_CABLE (the values of
-``cablesag.statics.analysis.STATUS_*``).
+BOUNDS_TENSION_B; per-pose status OK, DISTRIBUTION_FAILED, VERTICAL_CABLE, PULLEY_FAILED (the
+values of ``cablesag.statics.analysis.STATUS_*``).
+
+Swivel pulleys (docs/pulleys.md): the batch kernels take the pulleys' entry directions E (m, 3)
+and radii r (m,) (of length 0: no pulleys, the exit points are the ``exits`` given). With
+pulleys the exit points are computed per pose from the anchors given as ``exits``: the massless
+analysis' cables are straight, so CASPR's construction is exact for them; the simplified
+analysis' cables (eq. 20) leave their pulleys along their own tangent, which depends on H, so
+the analysis and its exit points are iterated to a fixed point: the analysis at the straight
+exit points gives H, its cables' exit points at H (`pulleys.pose_sagging_exits`) give the next
+analysis, until the exit points move by at most `pulleys.EXIT_TOL` (1e-12 m).
 """
 
 from __future__ import annotations
@@ -18,11 +27,22 @@ import numpy as np
 
 from cablesag._core import distribution as dist
 from cablesag._core import geometry as geo
+from cablesag._core import pulleys
 from cablesag._core._jit import jit
+from cablesag._core.special import EPS
 
 MASSLESS, SIMPLIFIED = 0, 1
 BOUNDS_H, BOUNDS_TENSION_B = 0, 1
 OK, DISTRIBUTION_FAILED, VERTICAL_CABLE = 0, 1, 2
+# A simplified analysis whose exit points over the pulleys did not settle: CABLE_ROW names the
+# cable and FLAG_ROW holds `pulleys.sagging_exit`'s status there (or -1 and
+# `QP_ACTIVE_SET_CHANGED`); VALUE_ROW the last move of the exit points [m].
+PULLEY_FAILED = 6
+# The QP's active set, found at the straight exit points, did not solve the system at the
+# sagging ones (the QP ran once, in Python, before the iteration).
+QP_ACTIVE_SET_CHANGED = 100
+# Relative residual |A t - rhs| above which a polished QP solution counts as not polished.
+QP_POLISH_RTOL = 1e-9
 # [m] below this span a cable counts as vertical (L / x_b breaks down).
 X_B_MIN = 1e-9
 # Rows of the forces array of `linear_analysis_batch`, and of its per-pose codes and reals.
@@ -184,24 +204,52 @@ def _pose_work(m):
 
 
 @jit
+def _pulley_pose(anchors, E, r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W, exits, wrap):
+    """The straight exit points of one pose over its pulleys (B from `geometry.pose`), and the
+    chords and wrench matrix from them. Returns (`geometry.chords`' zero-length cable or -1,
+    the first cable whose straight construction failed or -1, its status)."""
+    bad, bad_status = pulleys.pose_straight_exits(anchors, E, r, B, exits, wrap)
+    first = geo.chords(exits, attachments, p, R, Rb, B, u, h, x_b, z_b, L)
+    geo.wrench_matrix(u, Rb, W)
+    return first, bad, bad_status
+
+
+@jit
+def _chords_from(exits, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W):
+    """The chords and the wrench matrix of one pose from its exit points."""
+    geo.chords(exits, attachments, p, R, Rb, B, u, h, x_b, z_b, L)
+    geo.wrench_matrix(u, Rb, W)
+
+
+@jit
 def linear_analysis_batch(
     analysis, method, bounds, exits, attachments, c, points, from_com, euler, weight, applied,
-    w, tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, origin, chords, forces, codes, reals,
-    success,
+    pulley_e, pulley_r, w, tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, origin, chords,
+    forces, codes, reals, success, exit_points, wrap, B_out,
 ):  # fmt: skip
     """`linear_analysis` of n poses (see the batch inputs above; ``c`` (3,) the centre of mass
     in the platform frame [m]; w, tmin, tmax (m,); for `distribution.QP` the solver's results
     qp_t, qp_at_lo, qp_at_up (n, m) and qp_flag (n,), else arrays of 1 row).
 
-    Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L, m], forces (5, n, m) [rows
-    H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW [N], and NU_ROW: the validity indicator
-    nu = w x_b / H (eq. 21) [-]], codes (4, n) int64 [STATUS_ROW, DIST_STATUS_ROW, CABLE_ROW,
-    FLAG_ROW], reals (4, n) [VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW: the largest nu
-    of the pose (eq. 35)] and success (n,) bool (status OK). All forces and nu are NaN where
-    the status is not OK. Returns the first pose and cable whose
-    B_i lies on its A_i (L = 0), or (-1, -1); the number of poses whose status is not OK; and
-    the number of those OK with a cable of x_b <= 0 or H <= 0 (the cable models' inverses
-    need x_b > 0 and H > 0).
+    With pulleys (``pulley_e`` (m, 3), ``pulley_r`` (m,); ``exits`` then the anchors, 1 row)
+    the exit points are the straight construction's (massless) or the simplified cables' own
+    (the fixed point of the module text; `distribution.QP` keeps the active set that the
+    solver found at the straight exit points, and a pose whose system it no longer solves is
+    `PULLEY_FAILED`); they are written into exit_points (n, m, 3) [m] with the wrap angles
+    (n, m) [rad] and the attachment points into B_out (n, m, 3) [m]. Without pulleys (length
+    0) those three have a leading 0.
+
+    Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L of the free spans, m], forces
+    (5, n, m) [rows H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW [N], and NU_ROW: the validity
+    indicator nu = w x_b / H (eq. 21) [-]], codes (4, n) int64 [STATUS_ROW, DIST_STATUS_ROW,
+    CABLE_ROW, FLAG_ROW], reals (4, n) [VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW: the
+    largest nu of the pose (eq. 35)] and success (n,) bool (status OK). All forces and nu are
+    NaN where the status is not OK (and the exit points there are the straight ones). Returns
+    the first pose and cable whose B_i lies on its exit point (L = 0), or (-1, -1); the number
+    of poses whose status is not OK; the number of those OK with a cable of x_b <= 0 or
+    H <= 0 (the cable models' inverses need x_b > 0 and H > 0); and the first pose, cable and
+    `pulleys` status where the straight construction failed (B on the swivel axis or inside
+    the circle), or (-1, -1, 0).
     """
     n, m = origin.shape[0], attachments.shape[0]
     R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = _pose_work(m)
@@ -214,25 +262,93 @@ def linear_analysis_batch(
     N = np.empty((m, m - 6))
     lam = np.empty(m - 6)
     X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
+    with_pulleys = pulley_r.shape[0] > 0
+    straight = np.empty((m, 3))
+    straight_wrap = np.empty(m)
+    ex = np.empty((m, 3))
+    wr = np.empty(m)
     qp = method == dist.QP
     bad_pose, bad_cable = -1, -1
+    pulley_pose, pulley_cable, pulley_status = -1, -1, 0
     failed = 0
     nonpositive = 0
     for k in range(n):
+        anchors = exits[min(k, exits.shape[0] - 1)]
         first = geo.pose(
-            exits[min(k, exits.shape[0] - 1)], attachments, c, points[min(k, points.shape[0] - 1)],
+            anchors, attachments, c, points[min(k, points.shape[0] - 1)],
             from_com, euler[min(k, euler.shape[0] - 1)], weight[min(k, weight.shape[0] - 1)],
             applied[min(k, applied.shape[0] - 1)], R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext,
         )  # fmt: skip
+        if with_pulleys:
+            first, bad, bad_status = _pulley_pose(
+                anchors, pulley_e, pulley_r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W,
+                straight, straight_wrap,
+            )  # fmt: skip
+            if bad >= 0 and pulley_pose < 0:
+                pulley_pose, pulley_cable, pulley_status = k, bad, bad_status
         if first >= 0 and bad_pose < 0:
             bad_pose, bad_cable = k, first
         q = k if qp else 0
+        H_k, V_k = forces[H_ROW, k], forces[V_ROW, k]
+        tA_k, tB_k = forces[TENSION_A_ROW, k], forces[TENSION_B_ROW, k]
         status, d_status, cable, value, bound, flag, residual = linear_analysis(
             analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
-            qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q],
-            forces[H_ROW, k], forces[V_ROW, k], forces[TENSION_A_ROW, k], forces[TENSION_B_ROW, k],
+            qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k,
             A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
         )  # fmt: skip
+        if with_pulleys:
+            ex[:] = straight
+            wr[:] = straight_wrap
+        if with_pulleys and analysis == SIMPLIFIED and status == OK:
+            scale = 0.0
+            for i in range(m):
+                for j in range(3):
+                    scale = max(scale, abs(B[i, j]), abs(anchors[i, j]))
+            tol = max(pulleys.EXIT_TOL, 16.0 * EPS * scale)
+            settled = False
+            moved = math.inf
+            for _ in range(pulleys.EXIT_MAX_ITER):
+                moved, bad, bad_status = pulleys.pose_sagging_exits(
+                    anchors, pulley_e, pulley_r, B, H_k, w, ex, wr
+                )
+                if bad >= 0:
+                    status, cable, flag, value = PULLEY_FAILED, bad, bad_status, moved
+                    break
+                _chords_from(ex, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W)
+                status, d_status, cable, value, bound, flag, residual = linear_analysis(
+                    analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+                    qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k,
+                    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+                )  # fmt: skip
+                if status != OK:
+                    break
+                if qp:
+                    size = 0.0
+                    for a in range(6):
+                        size = max(size, abs(rhs[a]))
+                    for i in range(m):
+                        size = max(size, abs(up[i]))
+                    if not residual <= QP_POLISH_RTOL * size:
+                        status, cable, flag, value = PULLEY_FAILED, -1, QP_ACTIVE_SET_CHANGED, 0.0
+                        break
+                if moved <= tol:
+                    settled = True
+                    break
+            if status == OK and not settled:
+                status, cable, flag, value = PULLEY_FAILED, -1, pulleys.NOT_CONVERGED, moved
+            if status != OK:  # back to the straight exit points, without forces
+                ex[:] = straight
+                wr[:] = straight_wrap
+                _chords_from(ex, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W)
+                for i in range(m):
+                    H_k[i] = V_k[i] = tA_k[i] = tB_k[i] = math.nan
+                residual = math.nan
+        if with_pulleys:
+            for i in range(m):
+                wrap[k, i] = wr[i]
+                for j in range(3):
+                    exit_points[k, i, j] = ex[i, j]
+                    B_out[k, i, j] = B[i, j]
         for j in range(3):
             origin[k, j] = p[j]
         for i in range(m):
@@ -258,27 +374,36 @@ def linear_analysis_batch(
         reals[VALUE_ROW, k] = value
         reals[BOUND_ROW, k] = bound
         reals[RESIDUAL_ROW, k] = residual
-    return bad_pose, bad_cable, failed, nonpositive
+    return bad_pose, bad_cable, failed, nonpositive, pulley_pose, pulley_cable, pulley_status
 
 
 @jit
 def system_batch(
-    analysis, bounds, exits, attachments, c, points, from_com, euler, weight, applied, w, tmin,
-    tmax, A, rhs, lo, up, vertical, h, Rb, w_ext,
+    analysis, bounds, exits, attachments, c, points, from_com, euler, weight, applied, pulley_e,
+    pulley_r, w, tmin, tmax, A, rhs, lo, up, vertical, h, Rb, w_ext,
 ):  # fmt: skip
     """The system of `linear_analysis` for n poses, and the pose arrays the exact analysis
     reads: writes A (n, 6, m), rhs (n, 6), lo, up (n, m), vertical (n,) bool, h, Rb (n, m, 3)
-    and w_ext (n, 6). Returns `linear_analysis_batch`'s first zero-length cable."""
+    and w_ext (n, 6). With pulleys (``pulley_r`` of length m), at the straight construction's
+    exit points. Returns `linear_analysis_batch`'s first zero-length cable."""
     n, m = A.shape[0], attachments.shape[0]
     R, Rc, p, _, B, u, _, x_b, z_b, L, W, _ = _pose_work(m)
+    ex = np.empty((m, 3))
+    wr = np.empty(m)
     bad_pose, bad_cable = -1, -1
     for k in range(n):
+        anchors = exits[min(k, exits.shape[0] - 1)]
         first = geo.pose(
-            exits[min(k, exits.shape[0] - 1)], attachments, c, points[min(k, points.shape[0] - 1)],
+            anchors, attachments, c, points[min(k, points.shape[0] - 1)],
             from_com, euler[min(k, euler.shape[0] - 1)], weight[min(k, weight.shape[0] - 1)],
             applied[min(k, applied.shape[0] - 1)], R, Rc, p, Rb[k], B, u, h[k], x_b, z_b, L, W,
             w_ext[k],
         )  # fmt: skip
+        if pulley_r.shape[0] > 0:
+            first, _, _ = _pulley_pose(
+                anchors, pulley_e, pulley_r, attachments, p, R, Rb[k], B, u, h[k], x_b, z_b,
+                L, W, ex, wr,
+            )  # fmt: skip
         if first >= 0 and bad_pose < 0:
             bad_pose, bad_cable = k, first
         if analysis == MASSLESS:
@@ -340,13 +465,17 @@ def validity_bounds(analysis, nu_min, eta_max, x_b, z_b, L, w, EA, tmin, tmax, l
 
 @jit
 def feasibility_batch(
-    exits, attachments, c, com, R, wrenches, w, EA, tmin, tmax, analyses, nu_min, eta_max,
-    margin, masks, margins,
+    exits, attachments, c, pulley_e, pulley_r, com, R, wrenches, w, EA, tmin, tmax, analyses,
+    nu_min, eta_max, margin, masks, margins,
 ):  # fmt: skip
     """Wrench feasibility of n centre-of-mass positions at one orientation, for K sets of
     bounds, against every wrench of a set.
 
-    ``exits`` (1 or n, m, 3), ``attachments`` (m, 3), ``c`` (3,) [m]; ``com`` (n, 3) [m];
+    ``exits`` (1 or n, m, 3), ``attachments`` (m, 3), ``c`` (3,) [m]; with pulleys
+    (``pulley_e`` (m, 3), ``pulley_r`` (m,), else of length 0) the exit points are the
+    straight construction's from the anchors given as ``exits`` (exact for the massless
+    analysis, the simplified one's approximation: docs/workspace.md), and a pose where it
+    fails (B on a swivel axis or inside a pulley) is outside every region; ``com`` (n, 3) [m];
     ``R`` (3, 3); ``wrenches`` (v, 6) the external wrenches on the platform [N, N m]; w, EA,
     tmin, tmax (m,); per set k: ``analyses[k]`` (MASSLESS or SIMPLIFIED), ``nu_min[k]`` and
     ``eta_max[k]`` (NaN: none; `validity_bounds`). A pose counts for set k when forces within
@@ -384,11 +513,26 @@ def feasibility_batch(
     wanted = np.zeros(2, dtype=np.bool_)
     for s in range(K):
         wanted[analyses[s]] = True
+    with_pulleys = pulley_r.shape[0] > 0
+    ex = np.empty((m, 3))
+    wr = np.empty(m)
     for k in range(n):
         for j in range(3):
             p[j] = com[k, j] - Rc[j]
-        geo.chords(exits[min(k, exits.shape[0] - 1)], attachments, p, R, Rb, B, u, h, x_b, z_b, L)
+        anchors = exits[min(k, exits.shape[0] - 1)]
+        geo.chords(anchors, attachments, p, R, Rb, B, u, h, x_b, z_b, L)
         geo.wrench_matrix(u, Rb, W)
+        if with_pulleys:
+            _, bad, _ = _pulley_pose(
+                anchors, pulley_e, pulley_r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W, ex,
+                wr,
+            )  # fmt: skip
+            if bad >= 0:
+                for s in range(K):
+                    masks[s, k] = False
+                    if margin:
+                        margins[s, k] = -math.inf
+                continue
         for analysis in range(2):
             if not wanted[analysis]:
                 continue

@@ -26,6 +26,12 @@ The validity indicators: ``nu = w x_b / H`` (eq. 21, 35) and ``eta = tension / E
 with the larger of the two end tensions); ``nu_max`` and ``eta_max`` are their maxima over the
 cables.  When they pass ``nu_warn`` or ``eta_warn`` a `CableModelValidityWarning` is issued,
 since that is where the simplified models lose accuracy (Sec. IV).
+
+Over swivel pulleys (``robot.pulleys``, ``docs/pulleys.md``) each model's cable leaves its
+pulley where its own tangent, at the analysis' ``H``, is the pulley's (the straight
+construction for ``massless`` and ``elastic``): ``L0`` counts from the anchor, the free span
+plus the arc stretched by ``tension_A`` (elastic models), and the results also give the exit
+points, the wrap angles and the free spans' lengths ``L0_free``.
 """
 
 from __future__ import annotations
@@ -39,8 +45,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import _batching, cables
-from cablesag._validation import FloatArray, as_float_array, check_choice
+from cablesag import _batching, cables, pulleys
+from cablesag._core import pulleys as core_pulleys
+from cablesag._validation import FloatArray, as_float_array, check_choice, require_positive
 from cablesag.cables import hefty
 from cablesag.robot.description import tensions_within_limits
 from cablesag.statics import analysis as static_analysis
@@ -89,13 +96,24 @@ class InverseKinematicsResult:
     analysis : str
         The static analysis that gave ``H`` for this model (see the module text).
     L0 : ndarray, shape (..., m)
-        Unstrained cable lengths [m].
+        Unstrained cable lengths [m], from the anchor (over a pulley: ``L0_free`` plus the arc
+        on the pulley, stretched by ``tension_A`` for the elastic models).
+    exit_points : ndarray, shape (..., m, 3)
+        Where each cable leaves for B [m]: the anchors without pulleys (at every pose);
+        over a pulley, where this model's cable, with the analysis' ``H``, leaves along the
+        circle's tangent (NaN at infeasible poses).
+    wrap : ndarray, shape (..., m)
+        Wrap angle on the pulley from the anchor to the exit point [rad] (0 without one).
+    L0_free : ndarray, shape (..., m)
+        Unstrained length of the free span, from the exit point to B [m] (``L0`` without
+        pulleys).
     H : ndarray, shape (..., m)
-        Horizontal component of the cable tension [N].
+        Horizontal component of the cable tension [N] (of the free span).
     V : ndarray, shape (..., m)
         Vertical component of the tension at B, along the arc from A to B [N].
     tension_A, tension_B : ndarray, shape (..., m)
-        Tension at the exit point A and at the attachment point B [N].
+        Tension at the exit point A (the free span's A end; over a pulley, what the arc
+        carries to the winch) and at the attachment point B [N].
     nu, eta : ndarray, shape (..., m)
         ``w x_b / H`` (eq. 21) and ``max(tension_A, tension_B) / EA`` [-].
     nu_max, eta_max : ndarray, shape (...)
@@ -118,6 +136,9 @@ class InverseKinematicsResult:
     model: str
     analysis: str
     L0: FloatArray
+    exit_points: FloatArray
+    wrap: FloatArray
+    L0_free: FloatArray
     H: FloatArray
     V: FloatArray
     tension_A: FloatArray
@@ -223,6 +244,7 @@ class _Feed:
     feasible: np.ndarray  # (n,)
     nu: FloatArray  # (..., m)
     nu_max: FloatArray  # (...)
+    B: FloatArray | None  # (n, m, 3) over pulleys, else None
 
     @classmethod
     def of(cls, robot: Any, solved: static_analysis.Statics, name: str) -> _Feed:
@@ -246,6 +268,7 @@ class _Feed:
             feasible=statics.feasible.reshape(n),
             nu=nu,
             nu_max=nu_max,
+            B=None if solved.B is None else solved.B.reshape(n, m, 3),
         )
 
     def block(self, start: int, stop: int) -> _Block:
@@ -257,19 +280,22 @@ class _Feed:
             # one pose as (m,) (its results then need no reshape), a batch as (n, m)
             one = self.shaped[0].ndim == 1
             x_b, z_b, H = self.shaped if one else (self.x_b, self.z_b, self.H)
+            B = self.B
             everywhere = True
         else:
             x_b, z_b, H = (a[start:stop] for a in (self.x_b, self.z_b, self.H))
+            B = None if self.B is None else self.B[start:stop]
             everywhere = bool(ok.all())
             if not everywhere:
                 x_b, z_b, H = x_b[ok], z_b[ok], H[ok]
+                B = None if B is None else B[ok]
         # The analyses give finite spans and forces, and the robot's EA and w are checked;
         # only x_b > 0 and H > 0 are left to the models' checks (and their errors if not).
         checked = flat.get("positive_forces", False) or bool(
             H.size == 0 or (x_b.min() > 0 and H.min() > 0)
         )
         EA, w = (_per_cable(a, H.shape) for a in (self.robot.EA, self.robot.w))
-        return _Block(self.robot, ok, everywhere, (x_b, z_b, H, EA, w), checked, {})
+        return _Block(self.robot, ok, everywhere, (x_b, z_b, H, EA, w), checked, {}, B)
 
 
 def _per_cable(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
@@ -287,10 +313,15 @@ class _Block:
     args: tuple[FloatArray, ...]  # x_b, z_b, H, EA, w of the poses solved, one shape
     checked: bool  # every x_b > 0 and H > 0 there: the kernels need no checks
     hefty: dict[int, cables.InverseResult]  # the hefty orders' inverses once computed
+    B: FloatArray | None  # over pulleys, the attachment points (k, m, 3) (or (m, 3))
 
-    def inverse(self, name: str, wanted: tuple[str, ...] = ()) -> cables.InverseResult:
+    def inverse(
+        self, name: str, wanted: tuple[str, ...] = ()
+    ) -> cables.InverseResult | _OverPulleys:
         """The model's inverse at the poses solved (the hefty orders among ``wanted`` at once:
-        they share their intermediates)."""
+        they share their intermediates); over pulleys, with each cable's own exit point."""
+        if self.B is not None:
+            return self._over_pulleys(name)
         model = cables.model(name)
         if self.checked:
             if isinstance(model, hefty.Hefty):
@@ -305,6 +336,68 @@ class _Block:
         x_b, z_b, H, _, _ = self.args
         return model.inverse(x_b, z_b, H, EA=self.robot.EA, w=self.robot.w)
 
+    def _over_pulleys(self, name: str) -> _OverPulleys:
+        """The model's cables over the pulleys (`cablesag._core.pulleys.sagging_exits`)."""
+        assert self.B is not None
+        robot = self.robot
+        H = self.args[2]
+        if not self.checked:
+            # the models' own check (a free span's x_b = 0 is the kernel's VERTICAL_SPAN)
+            require_positive("H", H, unit="N")
+        shape, m = H.shape, robot.m
+        pulley = robot.pulleys
+        exit_points, _, values, counts = core_pulleys.sagging_exits(
+            cables.MODEL_NAMES.index(name),
+            np.ascontiguousarray(robot.anchors),
+            np.ascontiguousarray(pulley.entry),
+            np.ascontiguousarray(pulley.radius),
+            np.ascontiguousarray(robot.EA),
+            np.ascontiguousarray(robot.w),
+            np.ascontiguousarray(self.B.reshape(-1, m, 3)),
+            np.ascontiguousarray(H.reshape(-1, m)),
+        )
+        status = counts[1]
+        wrap, L0_free, V, tension_A, tension_B, L0 = (v.reshape(shape) for v in values)
+        if (status == core_pulleys.OK).all():
+            code = np.zeros(shape, dtype=np.int64)
+        else:
+            code = np.where(
+                status == core_pulleys.MODEL_FAILED, counts[2], _PULLEY_STATUS + status
+            ).reshape(shape)
+            code[status.reshape(shape) == core_pulleys.OK] = cables.CONVERGED
+        return _OverPulleys(
+            L0=L0,
+            V=V,
+            tension_A=tension_A,
+            tension_B=tension_B,
+            converged=code == cables.CONVERGED,
+            status=code,
+            exit_points=exit_points.reshape(*shape, 3),
+            wrap=wrap,
+            L0_free=L0_free,
+        )
+
+
+# A model's status over a pulley that failed before its inverse: this plus the pulley kernel's
+# status (`cablesag.pulleys.STATUS_MESSAGES`); below it, the model's own status.
+_PULLEY_STATUS = 100
+
+
+@dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
+class _OverPulleys:
+    """A model's inverse over the pulleys: what `_Lengths` reads of an ``InverseResult``, and
+    the exit points, wrap angles and free lengths (arrays of the block's forces' shape)."""
+
+    L0: FloatArray
+    V: FloatArray
+    tension_A: FloatArray
+    tension_B: FloatArray
+    converged: np.ndarray
+    status: np.ndarray  # the model's status, or _PULLEY_STATUS + the pulley kernel's
+    exit_points: FloatArray
+    wrap: FloatArray
+    L0_free: FloatArray
+
 
 @dataclass(eq=False, slots=True)  # internal, read-only by use: faster to make
 class _Lengths:
@@ -316,21 +409,28 @@ class _Lengths:
     tension_B: FloatArray
     converged: np.ndarray | None  # (n,); None: every pose converged
     status: np.ndarray | None  # (n, m) the model's status per cable, where some cable failed
+    exit_points: FloatArray | None = None  # (n, m, 3), over pulleys
+    wrap: FloatArray | None = None  # (n, m), over pulleys
+    L0_free: FloatArray | None = None  # (n, m), over pulleys
 
     @classmethod
-    def empty(cls, n: int, m: int) -> _Lengths:
+    def empty(cls, n: int, m: int, pulleys: bool = False) -> _Lengths:
         """NaN everywhere (the poses no model solves keep it), converged everywhere."""
         L0, V, tension_A, tension_B = np.full((4, n, m), np.nan)
-        return cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool), None)
+        out = cls(L0, V, tension_A, tension_B, np.ones(n, dtype=bool), None)
+        if pulleys:
+            out.exit_points = np.full((n, m, 3), np.nan)
+            out.wrap, out.L0_free = np.full((2, n, m), np.nan)
+        return out
 
     @classmethod
-    def of(cls, r: cables.InverseResult) -> _Lengths:
+    def of(cls, r: cables.InverseResult | _OverPulleys) -> _Lengths:
         """The inverse of a block that solved every pose of the batch, as it is (no copy: the
         models' arrays, which they may share, e.g. the hefty orders' V)."""
         conv = np.asarray(r.converged, dtype=bool)
         f64 = np.float64
         fine = bool(conv.all())
-        return cls(
+        out = cls(
             np.asarray(r.L0, dtype=f64),
             np.asarray(r.V, dtype=f64),
             np.asarray(r.tension_A, dtype=f64),
@@ -338,13 +438,23 @@ class _Lengths:
             None if fine else np.asarray(conv.all(axis=-1)),
             None if fine else np.asarray(r.status),
         )
+        if isinstance(r, _OverPulleys):
+            out.exit_points, out.wrap, out.L0_free = r.exit_points, r.wrap, r.L0_free
+        return out
 
-    def fill(self, start: int, stop: int, block: _Block, r: cables.InverseResult) -> None:
+    def fill(
+        self, start: int, stop: int, block: _Block, r: cables.InverseResult | _OverPulleys
+    ) -> None:
         """Store a block's inverse (NaN at the poses it did not solve)."""
         conv = np.asarray(r.converged, dtype=bool).all(axis=-1)
         assert self.converged is not None  # (made by `empty`)
-        fields = (self.L0, self.V, self.tension_A, self.tension_B)
-        values = (r.L0, r.V, r.tension_A, r.tension_B)
+        fields = [self.L0, self.V, self.tension_A, self.tension_B]
+        values = [r.L0, r.V, r.tension_A, r.tension_B]
+        if isinstance(r, _OverPulleys):
+            assert self.exit_points is not None and self.wrap is not None
+            assert self.L0_free is not None
+            fields += [self.exit_points, self.wrap, self.L0_free]
+            values += [r.exit_points, r.wrap, r.L0_free]
         rows = slice(start, stop) if block.everywhere else start + np.flatnonzero(block.ok)
         for arr, value in zip(fields, values, strict=True):
             arr[rows] = value
@@ -367,6 +477,12 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
     L0, V, tA, tB = (
         cabled(a) for a in (lengths.L0, lengths.V, lengths.tension_A, lengths.tension_B)
     )
+    if lengths.exit_points is None:
+        exit_points, wrap, L0_free = statics.exit_points, statics.wrap, L0
+    else:
+        assert lengths.wrap is not None and lengths.L0_free is not None
+        exit_points = lengths.exit_points.reshape(*per_cable, 3)
+        wrap, L0_free = cabled(lengths.wrap), cabled(lengths.L0_free)
     feasible = statics.feasible
     reason = statics.reason
     converged, status = lengths.converged, lengths.status
@@ -374,18 +490,17 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
         # The model's own solve failed at an otherwise feasible pose: say so, never a NaN alone.
         bad = ~converged.reshape(shape)
         L0, V, tA, tB = (np.where(bad[..., None], np.nan, a) for a in (L0, V, tA, tB))
+        if lengths.exit_points is not None:
+            wrap, L0_free = (np.where(bad[..., None], np.nan, a) for a in (wrap, L0_free))
+            exit_points = np.where(bad[..., None, None], np.nan, exit_points)
+        else:
+            L0_free = L0
         feasible = feasible & ~bad
         text = reason.astype(object).reshape(-1)  # a copy, wide enough for any text
         codes = status.reshape(-1, status.shape[-1])
         for i in np.flatnonzero(bad.reshape(-1)):
             j = int(np.flatnonzero(codes[i] != cables.CONVERGED)[0])
-            code = int(codes[i, j])
-            text[i] = (
-                f"the {name} inverse did not converge"
-                if code == cables.MAX_ITER
-                else f"the {name} inverse has no valid answer at cable {j}: "
-                f"{cables.STATUS_MESSAGES[code]}"
-            )
+            text[i] = _failure(name, robot_cable(feed, j), j, int(codes[i, j]))
         reason = text.astype(str).reshape(shape)
     eta = np.maximum(tA, tB)
     eta /= feed.robot.EA
@@ -393,6 +508,9 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
         model=name,
         analysis=feed.flat["analysis"],
         L0=L0,
+        exit_points=exit_points,
+        wrap=wrap,
+        L0_free=L0_free,
         H=statics.H,
         V=V,
         tension_A=tA,
@@ -406,6 +524,24 @@ def _model_result(name: str, feed: _Feed, lengths: _Lengths) -> InverseKinematic
         statics=statics,
     )
     return _batching.frozen_result(InverseKinematicsResult, fields)
+
+
+def robot_cable(feed: _Feed, cable: int) -> str:
+    """The name of a cable of the feed's robot."""
+    return str(feed.robot.cable_names[cable])
+
+
+def _failure(name: str, cable_name: str, cable: int, code: int) -> str:
+    """Why a model has no answer at a cable: its inverse's status, or its pulley's."""
+    if code == cables.MAX_ITER:
+        return f"the {name} inverse did not converge"
+    if code >= _PULLEY_STATUS:
+        return (
+            f"the {name} cable has no valid answer over its pulley at cable {cable} "
+            f"({cable_name!r}): {pulleys.STATUS_MESSAGES[code - _PULLEY_STATUS]}"
+        )
+    why = cables.STATUS_MESSAGES[code]
+    return f"the {name} inverse has no valid answer at cable {cable}: {why}"
 
 
 def _warn(results: Mapping[str, InverseKinematicsResult], nu_warn: float, eta_warn: float) -> None:
@@ -547,10 +683,12 @@ def inverse_kinematics(
                     lengths[name] = _Lengths.of(r)  # one block solved every pose
                     continue
                 if name not in lengths:
-                    lengths[name] = _Lengths.empty(n, m)
+                    lengths[name] = _Lengths.empty(n, m, solved.B is not None)
                 lengths[name].fill(start, stop, block, r)
     results = {
-        name: _model_result(name, fed[feeds[name]], lengths.get(name) or _Lengths.empty(n, m))
+        name: _model_result(
+            name, fed[feeds[name]], lengths.get(name) or _Lengths.empty(n, m, solved.B is not None)
+        )
         for name in wanted
     }
     _warn(results, nu_warn, eta_warn)

@@ -28,6 +28,13 @@ The massless and simplified analyses run in the compiled core (``cablesag._core.
 one pose at a time, on threads for large batches; the exact analysis' Newton runs on their
 results in blocks of poses, so that memory stays flat whatever the batch size.
 
+Over swivel pulleys (``robot.pulleys``, ``docs/pulleys.md``) the cables leave from exit
+points that move with the pose: the massless analysis' straight cables from CASPR's
+construction (exact), the simplified analysis' cables of eq. 20 from where their own tangent,
+which depends on H, is the pulley's: the analysis and its exit points iterated to a fixed
+point in the core. The forces, spans and chords are then the free spans', and the results
+give the exit points and wrap angles. The exact analysis does not model pulleys yet.
+
 Internal interface (``kinematics.inverse`` builds on it): `check_options`, `prepare_poses`
 (a validated, flat `Poses`), `solve` (the analyses of a `Poses`, as a `Statics` in the batch's
 shape) and `Statics.result`.
@@ -42,8 +49,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import _batching, cables
+from cablesag import _batching, cables, pulleys
 from cablesag._core import distribution as core_distribution
+from cablesag._core import pulleys as core_pulleys
 from cablesag._core import statics as core
 from cablesag._core.cables import elastic_catenary_dV_dH_batch
 from cablesag._sizes import check_poses
@@ -79,6 +87,7 @@ STATUS_VERTICAL_CABLE = core.VERTICAL_CABLE
 STATUS_NOT_CONVERGED = 3
 STATUS_BOUND_VIOLATED = 4
 STATUS_NO_START = 5
+STATUS_PULLEY_FAILED = core.PULLEY_FAILED
 
 _EXACT_MAX_ITER = 30
 _EXACT_RTOL = 1e-12  # residual tolerance, relative to the external force or the largest H
@@ -124,7 +133,8 @@ class StaticsResult:
         ``success`` and every ``bounded`` within ``[lower, upper]``.
     status : ndarray of int, shape (...)
         0 if feasible, else a code (1 distribution failed, 2 vertical cable, 3 Newton did not
-        converge, 4 bound violated by the exact forces, 5 no simplified start).
+        converge, 4 bound violated by the exact forces, 5 no simplified start, 6 the exit
+        points over the pulleys did not settle).
     reason : ndarray of str, shape (...)
         Empty if feasible, else why not.
     iterations : ndarray of int, shape (...)
@@ -135,7 +145,15 @@ class StaticsResult:
     position, euler : ndarray, shape (..., 3)
         Pose: platform origin [m] and intrinsic X-Y-Z Euler angles [rad].
     x_b, z_b, L : ndarray, shape (..., m)
-        Cable-plane span, height of B above A and chord [m].
+        Cable-plane span, height of B above A and chord [m]; over a pulley, of the free span
+        from the exit point.
+    exit_points : ndarray, shape (..., m, 3)
+        Where each cable leaves for B [m]: its anchor without a pulley; over a pulley, the
+        analysis' own exit point (massless: CASPR's straight construction; simplified: where
+        eq. 20's cable, weight w L, leaves along the circle's tangent; at a pose where the
+        analysis failed, the straight construction's).
+    wrap : ndarray, shape (..., m)
+        Wrap angle on the pulley from the anchor to the exit point [rad] (0 without one).
     """
 
     analysis: str
@@ -159,6 +177,8 @@ class StaticsResult:
     x_b: FloatArray
     z_b: FloatArray
     L: FloatArray
+    exit_points: FloatArray
+    wrap: FloatArray
 
 
 # --------------------------------------------------------------------------------------------
@@ -252,7 +272,6 @@ def prepare_poses(
     applied: ArrayLike | None,
 ) -> Poses:
     """Validate a public call's poses once (the rest runs without checks) and flatten them."""
-    robot.require_point_model("tension_distribution and inverse_kinematics")
     if (com is None) == (position is None):
         raise ValueError(
             "give exactly one of com (centre of mass [m]) or position (platform origin [m]), "
@@ -285,7 +304,7 @@ def prepare_poses(
     try:
         # the size is checked before a broadcast input is copied to the batch's size
         shape, (point, angles, weight, wrench) = _batching.flat_rows(
-            named, before=lambda n: check_poses(n, robot.m)
+            named, before=lambda n: check_poses(n, robot.m, pulleys=pulleys.has_pulleys(robot))
         )
     except _batching.BroadcastError as exc:
         listed = ", ".join(
@@ -313,12 +332,20 @@ class Statics:
     position, euler : ndarray, shape (..., 3)
         Platform origin [m] and Euler angles [rad] of every pose.
     x_b, z_b, L : ndarray, shape (..., m)
-        Cable-plane span, height of B above A and chord [m].
+        Cable-plane span, height of B above A and chord [m] (over pulleys, of the first
+        analysis' free spans; each analysis' own are in its fields).
+    exit_points : ndarray, shape (..., m, 3)
+        The anchors, or over pulleys the first analysis' exit points [m].
+    wrap : ndarray, shape (..., m)
+        Zeros, or over pulleys the first analysis' wrap angles [rad].
+    B : ndarray, shape (..., m, 3), or None
+        Attachment points [m], over pulleys (None without).
     fields : dict of str to dict
-        Per analysis, the fields of `StaticsResult` ((..., m) per cable, (...) per pose), and,
-        from the linear analyses, ``nu`` (..., m) and ``nu_max`` (...) (w x_b / H, eq. 21 and
-        35; NaN where infeasible) and two flags: ``every_feasible`` (every pose) and
-        ``positive_forces`` (x_b > 0 and H > 0 at every cable of every feasible pose).
+        Per analysis, the fields of `StaticsResult` ((..., m) per cable, (...) per pose; over
+        pulleys ``x_b``, ``z_b``, ``L``, ``exit_points`` and ``wrap`` too), and, from the linear
+        analyses, ``nu`` (..., m) and ``nu_max`` (...) (w x_b / H, eq. 21 and 35; NaN where
+        infeasible) and two flags: ``every_feasible`` (every pose) and ``positive_forces``
+        (x_b > 0 and H > 0 at every cable of every feasible pose).
     """
 
     shape: tuple[int, ...]
@@ -327,6 +354,9 @@ class Statics:
     x_b: FloatArray
     z_b: FloatArray
     L: FloatArray
+    exit_points: FloatArray
+    wrap: FloatArray
+    B: FloatArray | None
     fields: dict[str, dict[str, Any]]
 
     def result(self, analysis: str) -> StaticsResult:
@@ -351,9 +381,11 @@ class Statics:
             residual=out["residual"],
             position=self.position,
             euler=self.euler,
-            x_b=self.x_b,
-            z_b=self.z_b,
-            L=self.L,
+            x_b=out.get("x_b", self.x_b),
+            z_b=out.get("z_b", self.z_b),
+            L=out.get("L", self.L),
+            exit_points=out.get("exit_points", self.exit_points),
+            wrap=out.get("wrap", self.wrap),
         )
         return _batching.frozen_result(StaticsResult, fields)
 
@@ -371,18 +403,35 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
     poses (computed block by block unless the simplified analysis is asked for too).
     """
     n, m, shape = poses.n, robot.m, poses.shape
+    over_pulleys = pulleys.has_pulleys(robot)
+    if over_pulleys and "exact" in analyses:
+        robot.require_point_model(
+            "the exact analysis (analysis='exact'; the massless and simplified analyses model them)"
+        )
     # Results in the batch's shape; the kernels write them through flat views.
     origin = np.empty((*shape, 3))
-    chords = np.empty((3, *shape, m))
-    origin_flat, chords_flat = origin.reshape(n, 3), chords.reshape(3, n, m)
+    origin_flat = origin.reshape(n, 3)
+    B = np.empty((*shape, m, 3)) if over_pulleys else None
+    # Over pulleys each analysis has its own exit points, so its own free spans: the first
+    # one's are the batch's.
+    chords: FloatArray | None = None
     fields: dict[str, dict[str, Any]] = {}
     for name in ("massless", "simplified"):
         if name in analyses:
-            fields[name] = _linear(robot, poses, name, method, bounds, origin_flat, chords_flat)
+            own = np.empty((3, *shape, m)) if chords is None or over_pulleys else chords
+            flat_chords = own.reshape(3, n, m)
+            out = _linear(robot, poses, name, method, bounds, origin_flat, flat_chords, B=B)
+            if over_pulleys:
+                out.update(x_b=own[0], z_b=own[1], L=own[2])
+            chords = own if chords is None else chords
+            fields[name] = out
+    if chords is None:
+        chords = np.empty((3, *shape, m))
     if "exact" in analyses:
         fields["exact"] = _exact_blocks(
-            robot, poses, fields.get("simplified"), origin_flat, chords_flat, method, bounds
-        )
+            robot, poses, fields.get("simplified"), origin_flat, chords.reshape(3, n, m), method,
+            bounds,
+        )  # fmt: skip
     for out in fields.values():
         out.setdefault("feasible", out["success"])
         out["method"] = method
@@ -390,6 +439,11 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
         euler = poses.euler.reshape(*shape, 3)
     else:
         euler = np.broadcast_to(poses.euler[0], (*shape, 3))
+    first = next(iter(fields.values()))
+    if over_pulleys:
+        exit_points, wrap = first["exit_points"], first["wrap"]
+    else:
+        exit_points, wrap = _anchors_as_exits(robot, shape)
     statics = Statics(
         shape=poses.shape,
         position=origin,
@@ -397,9 +451,21 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
         x_b=chords[0],
         z_b=chords[1],
         L=chords[2],
+        exit_points=exit_points,
+        wrap=wrap,
+        B=B,
         fields={a: fields[a] for a in analyses},
     )
     return statics
+
+
+def _anchors_as_exits(robot: Any, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
+    """The exit points and wrap angles of cables without pulleys: the anchors (read-only,
+    broadcast over the batch) and zeros."""
+    m = robot.m
+    if not shape:
+        return robot.anchors, np.zeros(m)
+    return np.broadcast_to(robot.anchors, (*shape, m, 3)), np.zeros((*shape, m))
 
 
 def _raise_on_exit_point(robot: Any, shape: tuple[int, ...], pose: int, cable: int) -> None:
@@ -418,11 +484,24 @@ def _linear(
     *,
     batch_shape: tuple[int, ...] | None = None,
     offset: int = 0,
+    B: FloatArray | None = None,
 ) -> dict[str, Any]:
     """One linear analysis of every pose: its fields in the poses' shape, and origin (n, 3)
     and chords (3, n, m) written (flat). ``poses`` may be a block at ``offset`` of a batch of
-    ``batch_shape`` (the error of a cable on its exit point names the pose in the batch)."""
+    ``batch_shape`` (the error of a cable on its exit point names the pose in the batch).
+    Over pulleys, B (..., m, 3) is written too and the fields hold ``exit_points`` and
+    ``wrap``."""
     n, m, shape = poses.n, robot.m, poses.shape
+    pulley_e, pulley_r = pulleys.core_arrays(robot)
+    over_pulleys = pulley_r.size > 0
+    if over_pulleys:
+        assert B is not None
+        exit_points, wrap = np.empty((*shape, m, 3)), np.empty((*shape, m))
+        exits_f, wrap_f = exit_points.reshape(n, m, 3), wrap.reshape(n, m)
+        B_f = B.reshape(n, m, 3)
+    else:
+        exits_f = B_f = _NO_POINTS[m]
+        wrap_f = _NO_WRAP[m]
     forces = np.empty((5, *shape, m))
     codes = np.empty((4, *shape), dtype=np.int64)
     success = np.empty(shape, dtype=bool)
@@ -435,6 +514,7 @@ def _linear(
     method_code = distribution.METHOD_CODES[method]
     robot_args = (robot.w, robot.tension_min, robot.tension_max)
     bad = [(n, -1)]
+    bad_pulley = [(n, -1, 0)]
     failed = [0]
     nonpositive = [0]
 
@@ -445,20 +525,33 @@ def _linear(
             qp = distribution.qp_solutions(A, rhs, lo, up, b - a)
         else:
             qp = distribution.no_qp(m)
-        first, cable, count, slack = core.linear_analysis_batch(
-            code, method_code, bounds_code, *args, *robot_args, *qp, origin[a:b],
-            chords[:, a:b], forces_f[:, a:b], codes_f[:, a:b], reals_f[:, a:b], success_f[a:b],
+        rows = slice(a, b) if over_pulleys else slice(None)
+        first, cable, count, slack, p_pose, p_cable, p_status = core.linear_analysis_batch(
+            code, method_code, bounds_code, *args, pulley_e, pulley_r, *robot_args, *qp,
+            origin[a:b], chords[:, a:b], forces_f[:, a:b], codes_f[:, a:b], reals_f[:, a:b],
+            success_f[a:b], exits_f[rows], wrap_f[rows], B_f[rows],
         )  # fmt: skip
         if first >= 0:
             bad.append((a + first, cable))
+        if p_pose >= 0:
+            bad_pulley.append((a + p_pose, p_cable, p_status))
         failed.append(count)  # (list.append is atomic: threads may share it)
         nonpositive.append(slack)
 
     # DAQP runs one pose at a time in Python: threads would only contend for the GIL.
     _batching.run_chunks(part, n, threads=method != "qp")
+    where = poses.shape if batch_shape is None else batch_shape
+    first, cable, p_status = min(bad_pulley)
+    if first < n:
+        index = np.unravel_index(offset + first, where) if where else ()
+        point = B_f[first, cable]
+        raise ValueError(
+            pulleys.exit_failure_message(
+                robot, cable, p_status, point, tuple(int(i) for i in index)
+            )
+        )
     first, cable = min(bad)
     if first < n:
-        where = poses.shape if batch_shape is None else batch_shape
         _raise_on_exit_point(robot, where, offset + first, cable)
     status = codes[core.STATUS_ROW]
     H, V = forces[core.H_ROW], forces[core.V_ROW]
@@ -475,6 +568,14 @@ def _linear(
         if codes_f[core.STATUS_ROW, i] == core.VERTICAL_CABLE:
             text[i] = (
                 "a cable is vertical (x_b = 0): the simplified analysis (L / x_b) is undefined"
+            )
+            continue
+        if codes_f[core.STATUS_ROW, i] == core.PULLEY_FAILED:
+            text[i] = _pulley_reason(
+                robot,
+                int(codes_f[core.CABLE_ROW, i]),
+                int(codes_f[core.FLAG_ROW, i]),
+                float(reals_f[core.VALUE_ROW, i]),
             )
             continue
         text[i] = f"{prefix} failed: " + distribution.status_message(
@@ -504,6 +605,40 @@ def _linear(
         positive_forces=sum(nonpositive) == 0,
         nu=forces[core.NU_ROW],
         nu_max=reals[core.NU_MAX_ROW],
+        **({"exit_points": exit_points, "wrap": wrap} if over_pulleys else {}),
+    )
+
+
+# Empty pulley outputs of the core's kernels for a robot without pulleys, per cable count.
+class _Empty(dict[int, FloatArray]):
+    def __init__(self, tail: tuple[int, ...]) -> None:
+        super().__init__()
+        self.tail = tail
+
+    def __missing__(self, m: int) -> FloatArray:
+        self[m] = value = np.empty((0, m, *self.tail))
+        return value
+
+
+_NO_POINTS = _Empty((3,))
+_NO_WRAP = _Empty(())
+
+
+def _pulley_reason(robot: Any, cable: int, flag: int, moved: float) -> str:
+    """Why the simplified analysis' exit points over the pulleys did not settle."""
+    prefix = "the simplified analysis' exit points over the pulleys"
+    if flag == core.QP_ACTIVE_SET_CHANGED:
+        return (
+            f"{prefix}: the QP's active set, found at the straight exit points, does not hold "
+            "at the sagging ones (use method='polygon' or 'improved-closed-form')"
+        )
+    if cable < 0:
+        return (
+            f"{prefix} did not settle in {core_pulleys.EXIT_MAX_ITER} iterations (last move "
+            f"{moved:.3g} m)"
+        )
+    return f"{prefix}: cable {cable} ({robot.cable_names[cable]!r}): " + (
+        pulleys.STATUS_MESSAGES.get(flag, f"status {flag}")
     )
 
 
@@ -523,7 +658,10 @@ def _system(
         np.empty((n, m, 3)),
         np.empty((n, 6)),
     )
-    core.system_batch(analysis, bounds, *args, robot.w, robot.tension_min, robot.tension_max, *out)
+    core.system_batch(
+        analysis, bounds, *args, *pulleys.core_arrays(robot), robot.w, robot.tension_min,
+        robot.tension_max, *out,
+    )  # fmt: skip
     return out
 
 
