@@ -5,6 +5,11 @@ B_i = p + R b_i; u_i is the unit vector from B_i to A_i; each cable lies in the 
 through A_i and B_i, with the horizontal unit vector h_i from A_i towards B_i, the horizontal
 span x_b >= 0 and the height z_b of B_i above A_i. Every function works on a batch of poses:
 leading axes broadcast, and a single pose gives arrays without batch axes.
+
+Over swivel pulleys (``robot.pulleys``) the cables leave from exit points that move with the
+pose; `cable_geometry` knows no forces, so it gives the straight cables' (CASPR's construction,
+``cablesag.pulleys.straight_exits``) and the free chords from them. The analyses find each
+sagging cable's own exit point (``docs/pulleys.md``).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from cablesag import _batching
+from cablesag import _batching, pulleys
 from cablesag._core import geometry as core
 from cablesag._validation import FloatArray, as_float_array, require_shape, total_mass
 
@@ -209,6 +214,11 @@ def position_from_com(
 class CableGeometry:
     """Geometry of every cable of a robot at a batch of poses (straight chords).
 
+    Over swivel pulleys the chords are the free chords of straight cables, from the exit points
+    of CASPR's construction (``exit_points``) to B_i: ``L``, ``u``, ``h``, ``x_b`` and ``z_b``
+    are those of the free chords, and the cable runs over ``wrap`` radians of its pulley from
+    its anchor before it.
+
     Attributes
     ----------
     R : ndarray, shape (..., 3, 3)
@@ -216,7 +226,8 @@ class CableGeometry:
     position : ndarray, shape (..., 3)
         Platform origin p [m].
     A : ndarray, shape (m, 3)
-        Exit points A_i [m], world frame.
+        Anchors A_i [m], world frame: the exit points of the point model, or where the cables
+        enter their pulleys.
     B : ndarray, shape (..., m, 3)
         Attachment points B_i = p + R b_i [m], world frame.
     Rb : ndarray, shape (..., m, 3)
@@ -232,6 +243,11 @@ class CableGeometry:
         Horizontal span of each cable [m], >= 0.
     z_b : ndarray, shape (..., m)
         Height of B_i above A_i [m] (negative for a suspended robot).
+    exit_points : ndarray, shape (..., m, 3)
+        Where each straight cable leaves for B_i [m]: A_i without a pulley (a read-only view
+        of ``A``), else the tangent point of CASPR's construction.
+    wrap : ndarray, shape (..., m)
+        Wrap angle of the straight cable on its pulley [rad], 0 without one.
     """
 
     R: FloatArray
@@ -244,6 +260,8 @@ class CableGeometry:
     h: FloatArray
     x_b: FloatArray
     z_b: FloatArray
+    exit_points: FloatArray
+    wrap: FloatArray
 
     @property
     def batch_shape(self) -> tuple[int, ...]:
@@ -274,25 +292,36 @@ def cable_geometry(
     Returns
     -------
     CableGeometry
-        Arrays of shape (..., m) and (..., m, 3), ``...`` the broadcast batch shape.
+        Arrays of shape (..., m) and (..., m, 3), ``...`` the broadcast batch shape; over
+        pulleys, of the straight cables' free chords.
 
     Raises
     ------
     ValueError
         If an attachment point B_i falls on its exit point A_i (the cable direction is then
-        undefined).
+        undefined), or on its pulley's swivel axis or inside its circle.
     """
     p = as_float_array("position", position, unit="m")
     require_shape("position", p, (3,), what="platform origin (x, y, z)")
     R = _rotation(euler, rotation)
     batch, (p_rows, R_rows) = _batching.flat_rows({"position": (p, 1), "orientation": (R, 2)})
+    m = robot.m
+    attachments = np.ascontiguousarray(robot.attachments)
     exits = np.ascontiguousarray(robot.anchors)[None]
     Rb, B, u, h, x_b, z_b, L, bad_pose, bad_cable = core.chords_batch(
-        exits, np.ascontiguousarray(robot.attachments), p_rows, R_rows
+        exits, attachments, p_rows, R_rows
     )
+    if pulleys.has_pulleys(robot):
+        straight = pulleys.straight_exits(robot, B.reshape(*batch, m, 3))
+        exit_points, wrap = straight.exit_points, straight.wrap
+        Rb, B, u, h, x_b, z_b, L, bad_pose, bad_cable = core.chords_batch(
+            np.ascontiguousarray(exit_points.reshape(-1, m, 3)), attachments, p_rows, R_rows
+        )
+    else:
+        exit_points = np.broadcast_to(robot.anchors, (*batch, m, 3))
+        wrap = np.zeros((*batch, m))
     if bad_pose >= 0:
         raise ValueError(on_exit_point_message(robot, bad_cable, np.unravel_index(bad_pose, batch)))
-    m = robot.m
     return CableGeometry(
         R=np.broadcast_to(R, (*batch, 3, 3)),
         position=np.broadcast_to(p, (*batch, 3)),
@@ -304,6 +333,8 @@ def cable_geometry(
         h=h.reshape(*batch, m, 3),
         x_b=x_b.reshape(*batch, m),
         z_b=z_b.reshape(*batch, m),
+        exit_points=exit_points,
+        wrap=wrap,
     )
 
 

@@ -327,4 +327,5 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         f"in the massless WFW only: {summary['count_massless_only']}.",
         "",
     ]
+    lines += [f"Note: {note}.\n" for note in summary.get("notes", [])]
     return "\n".join(lines)

@@ -5,7 +5,9 @@ pose it builds the cables' chords and the massless or simplified system (eq. 20,
 wrench, factorises it once, and tests every set of bounds (the tension limits, raised and
 lowered to the validity limits of eq. 25 and 36) with the exact feasibility test of
 `cablesag.statics.distribution.feasible`. The kernel releases the GIL: the sweep's threads run
-chunks side by side.
+chunks side by side. Over swivel pulleys the exit points are the straight construction's, per
+pose (docs/workspace.md: exact for the massless region, within a measured approximation for
+the simplified ones).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from cablesag import pulleys
 from cablesag._core import statics as core
 from cablesag._validation import FloatArray
 
@@ -88,6 +91,7 @@ def feasibility(
         np.ascontiguousarray(robot.anchors)[None],
         np.ascontiguousarray(robot.attachments),
         np.ascontiguousarray(robot.com, dtype=np.float64),
+        *pulleys.core_arrays(robot),
         np.ascontiguousarray(com, dtype=np.float64),
         np.ascontiguousarray(R, dtype=np.float64),
         np.ascontiguousarray(wrenches, dtype=np.float64),

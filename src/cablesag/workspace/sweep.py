@@ -16,6 +16,10 @@ Regions (Sec. IV of Nguyen et al. 2013):
 A pose counts when it holds for every orientation of the set and every wrench of the required
 set: the platform's weight plus, optionally, any wrench of a box (checked at the box vertices,
 which suffices because the set of wrenches the cables can balance at a pose is convex).
+
+Over swivel pulleys every region is swept with the straight construction's exit points (exact
+for the massless region; for the simplified ones an approximation measured in
+docs/workspace.md and carried by the results' ``notes``).
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cablesag import geometry
+from cablesag import geometry, pulleys
 from cablesag._sizes import check_sweep
 from cablesag._validation import (
     FloatArray,
@@ -57,6 +61,21 @@ __all__ = [
     "validity_sweep",
     "wrench_feasible",
 ]
+
+#: The flag of a sweep over swivel pulleys (docs/workspace.md, "Over swivel pulleys").
+PULLEY_NOTE = (
+    "swivel pulleys: exit points of the straight construction (CASPR's) at every point; exact "
+    "for the massless region; the simplified cables' own exit points differ by up to about "
+    "1 mm, which moved the simplified regions' margins by at most 0.002 N (simplified) and "
+    "0.08 N (valid, through nu's span) on cogiro-pulleys, so that only points that close to a "
+    "boundary can differ from the simplified analysis over the pulleys"
+)
+
+
+def pulley_notes(robot: Any) -> tuple[str, ...]:
+    """The notes a sweep's results carry: `PULLEY_NOTE` for a robot with pulleys."""
+    return (PULLEY_NOTE,) if pulleys.has_pulleys(robot) else ()
+
 
 ANALYSES = ("simplified", "massless")
 REGIONS = ("massless", "simplified", "valid")
@@ -295,7 +314,6 @@ def _requirements(
     margins: bool,
     nu_min_sweep: tuple[float, ...] = (),
 ) -> Requirements:
-    robot.require_point_model("the workspace sweeps")
     if getattr(robot, "dof", 6) != 6:
         raise ValueError(f"the workspace sweeps need a 6-DOF robot, got dof={robot.dof}")
     m = robot.anchors.shape[0]
@@ -382,7 +400,9 @@ def wrench_feasible(
     -------
     ndarray of bool, shape (...)
         True where the pose is wrench-feasible (and within the validity limits given).
-        Poses with a vertical cable (simplified) or a singular wrench matrix are False.
+        Poses with a vertical cable (simplified) or a singular wrench matrix are False. Over
+        swivel pulleys, with the straight construction's exit points (`PULLEY_NOTE`: exact for
+        ``"massless"``, within a measured approximation for ``"simplified"``).
 
     Examples
     --------
@@ -451,6 +471,9 @@ class WorkspaceResult:
         Extra wrenches checked [N, N m].
     nu_min, eta_max : float or None
         Validity limits of the ``"valid"`` region (both None: it equals ``"simplified"``).
+    notes : tuple of str
+        What the user should know about these results (over swivel pulleys: how their exit
+        points were taken, `PULLEY_NOTE`).
     """
 
     robot_name: str
@@ -463,6 +486,7 @@ class WorkspaceResult:
     wrenches: FloatArray
     nu_min: float | None
     eta_max: float | None
+    notes: tuple[str, ...] = ()
 
     @property
     def size(self) -> int:
@@ -517,6 +541,8 @@ class WorkspaceResult:
             "count_valid_outside_simplified": int((v & ~s).sum()),
             "valid_share_of_simplified": float(v.sum() / s.sum()) if s.any() else 0.0,
         }
+        if self.notes:
+            out["notes"] = list(self.notes)
         if self.grid is not None:
             try:
                 out["volume_m3"] = {r: self.volume(r) for r in REGIONS}
@@ -610,6 +636,7 @@ def compute_workspace(
         wrenches=req.wrenches,
         nu_min=req.nu_min,
         eta_max=req.eta_max,
+        notes=pulley_notes(robot),
     )
 
 
@@ -636,6 +663,8 @@ class ValiditySweep:
         ``"m^3"`` or ``"m^2"``.
     points : int
         Points of the grid.
+    notes : tuple of str
+        As `WorkspaceResult.notes`.
     """
 
     robot_name: str
@@ -648,6 +677,7 @@ class ValiditySweep:
     cell: float
     unit: str
     points: int
+    notes: tuple[str, ...] = ()
 
     def size(self, region: str) -> FloatArray:
         """Volume (or area) of ``"massless"``, ``"simplified"`` (M,) or ``"valid"`` (M, K)."""
@@ -766,4 +796,5 @@ def validity_sweep(
         cell=cell,
         unit=unit,
         points=grid.size,
+        notes=pulley_notes(robot),
     )
