@@ -33,6 +33,10 @@ _EPILOG = epilog(
     "tension_max at a feasible pose; --bounds tension_B bounds the tension at B instead. "
     "Either way 'within limits' (within_limits in --json) says whether both end tensions of "
     "every cable are within the robot's limits.",
+    "Over swivel pulleys (e.g. --robot cogiro-pulleys) each model's cable leaves its pulley "
+    "where its own tangent is the pulley's: L0 counts from the anchor (the arc plus the free "
+    "span L0_free), and the output gives each model's exit points and wrap angles (--json: "
+    "exit_points [m], wrap [rad], L0_free [m]).",
     "Exit status: 0 if every model shown has a valid answer at the pose, 1 if one has not "
     "(its analysis found no forces within the bounds, or its inverse failed: the output says "
     "which and why), 2 on bad input.",
@@ -40,6 +44,7 @@ _EPILOG = epilog(
         "cablesag ik --com 0 0 1 --mass 210",
         "cablesag ik --com 2 1 1 --euler 0 0 5 --degrees --model hefty-r2 --analysis exact",
         "cablesag ik --robot fast --position 0 0 150 --model elastic-catenary --json",
+        "cablesag ik --robot cogiro-pulleys --com 0 0 1 --mass 210 --model hefty-r2",
     ),
 )
 
@@ -108,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``cablesag ik``; returns the exit status."""
     from cablesag.geometry import com_from_position
     from cablesag.kinematics import inverse
+    from cablesag.pulleys import has_pulleys
 
     robot = robot_from_args(args)
     method = args.method
@@ -143,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
     notes += [note for note in [_limits_note(robot, valid, args.bounds)] if note]
     position = np.asarray(statics.position)
     com = com_from_position(robot, position, euler)
+    over_pulleys = has_pulleys(robot)
     summary = {
         "robot": robot.name,
         "analysis": args.analysis,
@@ -171,6 +178,15 @@ def run(args: argparse.Namespace) -> int:
                 "tension_A": floats(r.tension_A),
                 "nu_max": floats(r.nu_max),
                 "eta_max": floats(r.eta_max),
+                **(
+                    {
+                        "exit_points": floats(r.exit_points),
+                        "wrap": floats(r.wrap),
+                        "L0_free": floats(r.L0_free),
+                    }
+                    if over_pulleys
+                    else {}
+                ),
             }
             for name, r in results.items()
         },
@@ -219,8 +235,29 @@ def _limits_note(robot: Any, valid: dict[str, Any], bounds: str) -> str:
     return f"an end tension passes the tension limits at this feasible pose ({why}): {listed}"
 
 
+def _print_pulleys(out: Any, robot: Any, results: dict[str, Any]) -> None:
+    """Where each model's cables leave their pulleys: one table per model shown."""
+    from rich.markup import escape
+
+    for name, r in results.items():
+        over = table(escape(f"{name} over the pulleys: where each cable leaves its pulley"))
+        for col in ("cable", "exit point x, y, z [m]", "wrap [deg]", "L0_free [m]"):
+            justify = "left" if col == "cable" else "right"
+            over.add_column(escape(col), justify=justify, no_wrap=True)
+        for i, cable in enumerate(robot.cable_names):
+            over.add_row(
+                escape(cable),
+                " ".join(f"{v:.6f}" for v in r.exit_points[i]),
+                f"{np.rad2deg(r.wrap[i]):.4f}",
+                f"{r.L0_free[i]:.6f}",
+            )
+        out.print(over)
+
+
 def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) -> None:
     from rich.markup import escape
+
+    from cablesag.pulleys import has_pulleys
 
     out = console()
     pose = ", ".join(f"{v:.4f}" for v in summary["com"])
@@ -237,6 +274,8 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
     ref = "elastic-catenary" if "elastic-catenary" in results else names[0]
     others = [n for n in names if n != ref]
     title = f"unstrained lengths L0: {ref} [m]"
+    if has_pulleys(robot):
+        title = f"unstrained lengths L0 from the anchors, over the pulleys: {ref} [m]"
     if others:
         title += ", the others' difference [mm]"
     lengths = table(escape(title))
@@ -273,5 +312,7 @@ def _print_tables(robot: Any, summary: dict[str, Any], results: dict[str, Any]) 
                 *(f"{getattr(r, q)[i]:.3f}" for q in ("H", "V", "tension_B", "tension_A")),
             )
         out.print(forces)
+    if has_pulleys(robot):
+        _print_pulleys(out, robot, results)
     for note in summary["warnings"]:
         out.print(f"[yellow]warning[/yellow]: {escape(note)}")

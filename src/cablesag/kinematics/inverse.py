@@ -59,6 +59,7 @@ __all__ = [
     "CableModelValidityWarning",
     "InverseKinematicsResult",
     "InverseKinematicsSet",
+    "cable_profiles",
     "inverse_kinematics",
     "lengths_by_model",
 ]
@@ -216,6 +217,63 @@ def lengths_by_model(
     if isinstance(result, InverseKinematicsResult):
         return {result.model: result.L0}
     return {name: r.L0 for name, r in result.items()}
+
+
+def cable_profiles(
+    robot: Any, result: InverseKinematicsResult, *, n: int = 51, sag_scale: float = 1.0
+) -> FloatArray:
+    """Points along every cable's free span, from its exit point to B, in the world frame.
+
+    Each model's own curve (``cablesag.cables`` ``profile``: straight for ``massless`` and
+    ``elastic``, the parabola of eq. 20 for the hefty models, the catenaries' exact shapes) with
+    the result's H, in the vertical plane through the cable's exit point and B; over a pulley it
+    starts where that model's cable leaves the pulley (``result.exit_points``), as the 3D
+    drawing (``cablesag.plotting.robot3d``) takes it.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot the result is of.
+    result : InverseKinematicsResult
+        One model's inverse kinematics.
+    n : int
+        Points per cable, >= 2.
+    sag_scale : float
+        Exaggeration of the distance below each free chord [-], > 0 (1: true scale).
+
+    Returns
+    -------
+    ndarray, shape (..., m, n, 3)
+        [m]; NaN at infeasible poses.
+    """
+    from cablesag import geometry
+
+    scale = float(require_positive("sag_scale", as_float_array("sag_scale", sag_scale)))
+    statics = result.statics
+    R = geometry.rotation_from_euler(statics.euler)
+    B = statics.position[..., None, :] + np.einsum("...ij,mj->...mi", R, robot.attachments)
+    X = np.asarray(result.exit_points, dtype=np.float64)
+    D = B - X
+    x_b = np.hypot(D[..., 0], D[..., 1])
+    out = np.full((*x_b.shape, n, 3), np.nan)
+    ok = np.broadcast_to(np.asarray(result.feasible)[..., None], x_b.shape)
+    if ok.any():
+        x, z = cables.model(result.model).profile(
+            x_b[ok],
+            D[..., 2][ok],
+            np.asarray(result.H)[ok],
+            EA=np.broadcast_to(robot.EA, x_b.shape)[ok],
+            w=np.broadcast_to(robot.w, x_b.shape)[ok],
+            n=n,
+        )
+        chord = D[..., 2][ok][:, None] * x / x_b[ok][:, None]
+        drawn = chord - scale * (chord - z)
+        h = D[ok][:, :2] / x_b[ok][:, None]
+        pts = np.empty((x.shape[0], n, 3))
+        pts[..., :2] = X[ok][:, None, :2] + x[..., None] * h[:, None, :]
+        pts[..., 2] = X[ok][:, None, 2] + drawn
+        out[ok] = pts
+    return out
 
 
 def _feeding_analysis(model: str, analysis: str) -> str:

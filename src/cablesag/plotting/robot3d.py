@@ -2,8 +2,9 @@
 
 Cables are straight chords by default (over a robot's pulleys, CASPR's straight construction:
 each cable wraps its pulley from the anchor to where the line to B is tangent); pass per-cable
-profile points (world frame) to draw sagging cables, e.g. the elastic-catenary profiles of a
-later analysis.
+profile points (world frame) to draw sagging cables, e.g. those of an inverse-kinematics result
+(``cablesag.kinematics.inverse.cable_profiles``): over a pulley each starts at its own exit
+point, and the pulley is drawn turned about its axis to that point.
 """
 
 from __future__ import annotations
@@ -52,6 +53,21 @@ def _platform_faces(points: np.ndarray) -> list[np.ndarray]:
     return [unique[np.argsort(angle)]]
 
 
+def _centre(
+    anchor: np.ndarray, entry: np.ndarray, radius: float, start: np.ndarray, straight: np.ndarray
+) -> np.ndarray:
+    """The centre of a pulley whose circle passes through the free span's first point
+    ``start`` (the pulley swivels about its axis, the line through the anchor along ``entry``):
+    a radius from the anchor towards that point, across the axis; the straight construction's
+    ``straight`` where the point is on the axis."""
+    across = start - anchor
+    across = across - (across @ entry) * entry
+    size = float(np.linalg.norm(across))
+    if not size > 1e-9 * radius:
+        return straight
+    return anchor + radius * across / size
+
+
 def _on_pulley(
     anchor: np.ndarray, centre: np.ndarray, entry: np.ndarray, end: np.ndarray | None
 ) -> np.ndarray:
@@ -93,8 +109,10 @@ def draw_robot(
         Orientation, intrinsic X-Y-Z Euler angles [rad].
     profiles : array_like, shape (m, n, 3) or sequence of (n_i, 3), optional
         Points along each cable from A_i to B_i, world frame [m]; default straight chords.
-        For a cable over a pulley, the free span from where it leaves the pulley to B_i: the
-        drawing adds the cable on the pulley, from A_i to the free span's first point.
+        For a cable over a pulley, the free span from where it leaves the pulley to B_i (e.g.
+        ``cablesag.kinematics.inverse.cable_profiles``, each model's own exit point): the
+        drawing adds the pulley, turned about its axis to hold the free span's first point,
+        and the cable on it from A_i to that point.
     label_cables : bool
         Write the cable numbers (1-based) beside the exit points.
     show_workspace : bool
@@ -161,7 +179,10 @@ def draw_robot(
         assert robot.pulleys is not None
         for i in wheels:
             # The circle, thin; the cable on it is drawn with the rest of the cable.
-            wheel = (A[i], exits.centres[i], robot.pulleys.entry[i])
+            entry = robot.pulleys.entry[i]
+            radius = float(robot.pulleys.radius[i])
+            centre = _centre(A[i], entry, radius, curves[i][0], exits.centres[i])
+            wheel = (A[i], centre, entry)
             ax.plot(*_on_pulley(*wheel, None).T, color=style.FRAME_COLOR, lw=0.7)
             curves[i] = np.vstack([_on_pulley(*wheel, curves[i][0]), curves[i]])
         ax.plot([], [], color=style.FRAME_COLOR, lw=0.7, label="pulleys")

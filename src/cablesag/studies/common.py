@@ -492,7 +492,8 @@ def sagging_pose(
     -------
     SagView
     """
-    from cablesag import cables, geometry, inverse_kinematics
+    from cablesag import geometry, inverse_kinematics
+    from cablesag.kinematics.inverse import cable_profiles
 
     c = as_float_array("com", com, unit="m")
     if c.shape != (3,):
@@ -516,16 +517,13 @@ def sagging_pose(
             f"{ik.reason}"
         )
     position = geometry.position_from_com(robot, c, eul)
-    g = geometry.cable_geometry(robot, position, eul)
-    model = cables.model(REFERENCE)
-    x, z = model.profile(g.x_b, g.z_b, ik.H, EA=robot.EA, w=robot.w, n=n)
-    chord = g.z_b[:, None] * x / g.x_b[:, None]
-    below = chord - z
-    z_drawn = chord - scale * below
-    anchors = np.asarray(robot.anchors, dtype=np.float64)
-    profiles = anchors[:, None, :] + x[..., None] * g.h[:, None, :]
-    profiles[..., 2] = anchors[:, None, 2] + z_drawn
-    sag = np.max(below, axis=-1)
+    profiles = cable_profiles(robot, ik, n=n, sag_scale=scale)
+    # The true sag: the drawn distance below each free chord (from its exit point), unscaled.
+    start, end = profiles[:, :1], profiles[:, -1:]
+    along = np.linalg.norm((profiles - start)[..., :2], axis=-1)
+    along /= np.linalg.norm((end - start)[..., :2], axis=-1)
+    below = start[..., 2] + along * (end - start)[..., 2] - profiles[..., 2]
+    sag = np.max(below, axis=-1) / scale
     return SagView(
         position=np.asarray(position),
         euler=np.asarray(eul),
