@@ -242,8 +242,9 @@ def _print_pulleys(out: Any, robot: Any, results: dict[str, Any]) -> None:
     for name, r in results.items():
         over = table(escape(f"{name} over the pulleys: where each cable leaves its pulley"))
         for col in ("cable", "exit point x, y, z [m]", "wrap [deg]", "L0_free [m]"):
-            justify = "left" if col == "cable" else "right"
-            over.add_column(escape(col), justify=justify, no_wrap=True)
+            over.add_column(
+                escape(col), justify="left" if col == "cable" else "right", no_wrap=True
+            )
         for i, cable in enumerate(robot.cable_names):
             over.add_row(
                 escape(cable),
