@@ -47,7 +47,7 @@ QP_POLISH_RTOL = 1e-9
 X_B_MIN = 1e-9
 # Rows of the forces array of `linear_analysis_batch`, and of its per-pose codes and reals.
 H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW, NU_ROW = 0, 1, 2, 3, 4
-STATUS_ROW, DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW = 0, 1, 2, 3
+STATUS_ROW, DIST_STATUS_ROW, CABLE_ROW, FLAG_ROW, ITERATIONS_ROW = 0, 1, 2, 3, 4
 VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW = 0, 1, 2, 3
 
 
@@ -241,8 +241,9 @@ def linear_analysis_batch(
 
     Writes origin (n, 3) [m], chords (3, n, m) [x_b, z_b, L of the free spans, m], forces
     (5, n, m) [rows H_ROW, V_ROW, TENSION_A_ROW, TENSION_B_ROW [N], and NU_ROW: the validity
-    indicator nu = w x_b / H (eq. 21) [-]], codes (4, n) int64 [STATUS_ROW, DIST_STATUS_ROW,
-    CABLE_ROW, FLAG_ROW], reals (4, n) [VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW: the
+    indicator nu = w x_b / H (eq. 21) [-]], codes (5, n) int64 [STATUS_ROW, DIST_STATUS_ROW,
+    CABLE_ROW, FLAG_ROW, ITERATIONS_ROW: the exit points' iterations, 0 without pulleys and
+    for the massless analysis], reals (4, n) [VALUE_ROW, BOUND_ROW, RESIDUAL_ROW, NU_MAX_ROW: the
     largest nu of the pose (eq. 35)] and success (n,) bool (status OK). All forces and nu are
     NaN where the status is not OK (and the exit points there are the straight ones). Returns
     the first pose and cable whose B_i lies on its exit point (L = 0), or (-1, -1); the number
@@ -296,6 +297,7 @@ def linear_analysis_batch(
             qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k,
             A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
         )  # fmt: skip
+        iterations = 0
         if with_pulleys:
             ex[:] = straight
             wr[:] = straight_wrap
@@ -308,6 +310,7 @@ def linear_analysis_batch(
             settled = False
             moved = math.inf
             for _ in range(pulleys.EXIT_MAX_ITER):
+                iterations += 1
                 moved, bad, bad_status = pulleys.pose_sagging_exits(
                     anchors, pulley_e, pulley_r, B, H_k, w, ex, wr
                 )
@@ -371,6 +374,7 @@ def linear_analysis_batch(
         codes[DIST_STATUS_ROW, k] = d_status
         codes[CABLE_ROW, k] = cable
         codes[FLAG_ROW, k] = flag
+        codes[ITERATIONS_ROW, k] = iterations
         reals[VALUE_ROW, k] = value
         reals[BOUND_ROW, k] = bound
         reals[RESIDUAL_ROW, k] = residual

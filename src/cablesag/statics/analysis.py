@@ -138,7 +138,8 @@ class StaticsResult:
     reason : ndarray of str, shape (...)
         Empty if feasible, else why not.
     iterations : ndarray of int, shape (...)
-        Newton iterations (``"exact"``; 0 for the linear analyses).
+        Newton iterations (``"exact"``); for the simplified analysis over pulleys, the
+        iterations of its exit points (each one more analysis), else 0.
     residual : ndarray, shape (...)
         Norm of the 6 equilibrium equations of the analysis' own cable model at the
         solution [N, N m mixed]; NaN where ``success`` is False.
@@ -503,11 +504,11 @@ def _linear(
         exits_f = B_f = _NO_POINTS[m]
         wrap_f = _NO_WRAP[m]
     forces = np.empty((5, *shape, m))
-    codes = np.empty((4, *shape), dtype=np.int64)
+    codes = np.empty((5, *shape), dtype=np.int64)
     success = np.empty(shape, dtype=bool)
     reals = np.empty((4, *shape))
     # The kernel writes the results in the batch's shape through flat views.
-    forces_f, codes_f = forces.reshape(5, n, m), codes.reshape(4, n)
+    forces_f, codes_f = forces.reshape(5, n, m), codes.reshape(5, n)
     success_f, reals_f = success.reshape(n), reals.reshape(4, n)
     code = _ANALYSIS_CODES[analysis]
     bounds_code = _BOUNDS_CODES[bounds]
@@ -599,7 +600,7 @@ def _linear(
         success=success,
         status=status,
         reason=reason,
-        iterations=np.zeros(shape, dtype=int),
+        iterations=codes[core.ITERATIONS_ROW],
         residual=reals[core.RESIDUAL_ROW],
         every_feasible=sum(failed) == 0,
         positive_forces=sum(nonpositive) == 0,
