@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-import mpmath as mp
 import numpy as np
 import pytest
 
@@ -21,43 +20,13 @@ from cablesag.robot import load_robot
 from prototypes import pulley_sag
 from references.moorpy_ref import moorpy_forward
 from references.paper import TABLE_I_COM
+from references.sag_ref import angle, irvine_end
+from references.sag_ref import circle_tangent as tangent
+from references.sag_ref import free_span_direction as leaving
 
 EA, W = 287178.5, 0.62784  # CoGiRo's cable [N], [N/m]
 EC = core_cables.MODEL_ELASTIC_CATENARY
 SAGGING = ("hefty-r1", "hefty-r2", "hefty-r3", "catenary", "elastic-catenary")
-
-
-def irvine_end(H, V, L0, EA, w, *, elastic=True):
-    """End point (x, z) [m] of a cable from its A end with the forces (H, V) at B: Irvine's
-    plain equations (the catenary's without the elastic terms) at 50 digits."""
-    with mp.workdps(50):
-        H, V, L0, EA, w = (mp.mpf(float(v)) for v in (H, V, L0, EA, w))
-        b = V - w * L0
-        x = (H / w) * (mp.asinh(V / H) - mp.asinh(b / H))
-        z = (mp.sqrt(H**2 + V**2) - mp.sqrt(H**2 + b**2)) / w
-        if elastic:
-            x += H * L0 / EA
-            z += (V * L0 - w * L0**2 / 2) / EA
-        return float(x), float(z)
-
-
-def angle(u, v):
-    """Angle between two 3-vectors [rad]."""
-    u, v = np.asarray(u, float), np.asarray(v, float)
-    return math.atan2(np.linalg.norm(np.cross(u, v)), float(u @ v))
-
-
-def tangent(a, e, c, wrap):
-    """The circle's direction of travel at the wrap angle (centre c, anchor a, axis e)."""
-    n = (np.asarray(c) - np.asarray(a)) / np.linalg.norm(np.asarray(c) - np.asarray(a))
-    return math.sin(wrap) * n + math.cos(wrap) * np.asarray(e)
-
-
-def leaving(x, b, H, V_A):
-    """The free span's direction at its A end x towards b."""
-    d = np.asarray(b) - np.asarray(x)
-    h = np.array([d[0], d[1], 0.0]) / math.hypot(d[0], d[1])
-    return H * h + V_A * np.array([0.0, 0.0, 1.0])
 
 
 def solve(a, e, r, b, H, model=EC):
