@@ -193,7 +193,7 @@ def linear_analysis(
 
 
 @jit
-def _pose_work(m):
+def pose_work(m):
     """Work arrays of `geometry.pose` for m cables: R, Rc, origin, Rb, B, u, h, x_b, z_b, L, W,
     w_ext."""
     return (
@@ -219,6 +219,17 @@ def _chords_from(exits, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W):
     """The chords and the wrench matrix of one pose from its exit points."""
     geo.chords(exits, attachments, p, R, Rb, B, u, h, x_b, z_b, L)
     geo.wrench_matrix(u, Rb, W)
+
+
+@jit
+def linear_work(m):
+    """Work arrays of `linear_analysis` for m cables: A, rhs, lo, up, t, t_p, N, lam and
+    `distribution.distribute_work`'s X, Vq, Wf, vec, fixed."""
+    X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
+    return (
+        np.empty((6, m)), np.empty(6), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+        np.empty((m, m - 6)), np.empty(m - 6), X, Vq, Wf, vec, fixed,
+    )  # fmt: skip
 
 
 @jit
@@ -253,16 +264,8 @@ def linear_analysis_batch(
     the circle), or (-1, -1, 0).
     """
     n, m = origin.shape[0], attachments.shape[0]
-    R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = _pose_work(m)
-    A = np.empty((6, m))
-    rhs = np.empty(6)
-    lo = np.empty(m)
-    up = np.empty(m)
-    t = np.empty(m)
-    t_p = np.empty(m)
-    N = np.empty((m, m - 6))
-    lam = np.empty(m - 6)
-    X, Vq, Wf, vec, fixed = dist.distribute_work(6, m)
+    R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = pose_work(m)
+    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed = linear_work(m)
     with_pulleys = pulley_r.shape[0] > 0
     straight = np.empty((m, 3))
     straight_wrap = np.empty(m)
@@ -391,7 +394,7 @@ def system_batch(
     and w_ext (n, 6). With pulleys (``pulley_r`` of length m), at the straight construction's
     exit points. Returns `linear_analysis_batch`'s first zero-length cable."""
     n, m = A.shape[0], attachments.shape[0]
-    R, Rc, p, _, B, u, _, x_b, z_b, L, W, _ = _pose_work(m)
+    R, Rc, p, _, B, u, _, x_b, z_b, L, W, _ = pose_work(m)
     ex = np.empty((m, 3))
     wr = np.empty(m)
     bad_pose, bad_cable = -1, -1
