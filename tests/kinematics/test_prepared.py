@@ -22,9 +22,11 @@ from references.moorpy_ref import moorpy_forward_batch
 MASS = 210.0  # [kg]
 QUIET = {"nu_warn": np.inf, "eta_warn": np.inf}  # poses beyond the models' validity on purpose
 ANALYSES = ("massless", "simplified", "exact")
-PER_CABLE = ("L0", "H", "V", "tension_A", "tension_B", "nu", "eta")
+PER_CABLE = ("L0", "L0_free", "wrap", "exit_points", "H", "V", "tension_A", "tension_B", "nu",
+             "eta")  # fmt: skip
 PER_POSE = ("nu_max", "eta_max")
-STATICS = ("H", "V", "tension_A", "tension_B", "bounded", "x_b", "z_b", "L", "position", "euler")
+STATICS = ("H", "V", "tension_A", "tension_B", "bounded", "x_b", "z_b", "L", "position", "euler",
+           "exit_points", "wrap")  # fmt: skip
 STATICS_FLAGS = ("success", "feasible", "status", "iterations", "bounds", "method", "analysis")
 
 
@@ -207,12 +209,30 @@ def test_ik_solver_refuses_bad_options_and_input(robot):
         solve(com=("a", 0.0, 1.0))
 
 
-def test_prepared_solvers_refuse_pulleys_until_modelled(robot):
-    pulleys = robot.with_pulleys(0.05, (0.0, 0.0, 1.0))
+def test_exact_analysis_and_fk_solver_refuse_pulleys_until_modelled():
+    pulleys = cablesag.load_robot("cogiro-pulleys")
     with pytest.raises(ValueError, match="pulley"):
         cablesag.fk_solver(pulleys)
-    with pytest.raises(ValueError, match="pulley"):
-        cablesag.ik_solver(pulleys)
+    with pytest.raises(ValueError, match=r"exact analysis.*pulley"):
+        cablesag.ik_solver(pulleys, analysis="exact")
+
+
+@pytest.mark.parametrize("analysis", ["massless", "simplified"])
+def test_ik_solver_over_pulleys_equals_inverse_kinematics(analysis):
+    """Over swivel pulleys: the same exit points, wrap angles, free and whole lengths."""
+    robot = cablesag.load_robot("cogiro-pulleys")
+    com, euler = poses(10, seed=13)
+    ref = inverse_kinematics(robot, com=com, euler=euler, mass=MASS, model="all",
+                             analysis=analysis, **QUIET)  # fmt: skip
+    solve = cablesag.ik_solver(robot, model="all", analysis=analysis)
+    feasible = 0
+    for k in range(len(com)):
+        got = solve(com=com[k], euler=euler[k], mass=MASS)
+        for name in ref:
+            assert_same(got[name], ref[name], k)  # (exit points, wrap and L0_free too)
+        feasible += bool(got["hefty-r2"].feasible)
+    assert 2 <= feasible < len(com)
+    assert np.abs(ref["hefty-r2"].wrap[ref["hefty-r2"].feasible]).max() > 0.01  # really wrapped
 
 
 # --------------------------------------------------------------------------------------------

@@ -42,9 +42,6 @@ INVERSE_MAX_ITER = 50
 #: r - 1 of the tautest inextensible catenary represented (an unreachable length's placeholder)
 TAUT_LIMIT = 1e-15
 
-#: model codes of `model_inverse`, in the order of ``cablesag.cables.MODEL_NAMES``
-MASSLESS, ELASTIC, HEFTY_R1, HEFTY_R2, HEFTY_R3, CATENARY, ELASTIC_CATENARY = range(7)
-
 _NAN = math.nan
 # a caller's start whose first Newton step is larger than this (relative) is replaced by the
 # model's own start: Newton from there costs more than from the model's start
@@ -694,20 +691,43 @@ def elastic_catenary_inverse(
     )
 
 
+# ----- every model's inverse by its code (for kernels that take the model as an argument) -
+
+#: model codes: the index of each model in ``cablesag.cables.MODEL_NAMES``
+MODEL_MASSLESS = 0
+MODEL_ELASTIC = 1
+MODEL_HEFTY_R1 = 2
+MODEL_HEFTY_R2 = 3
+MODEL_HEFTY_R3 = 4
+MODEL_CATENARY = 5
+MODEL_ELASTIC_CATENARY = 6
+
+
 @jit
 def model_inverse(
     model: int, x_b: float, z_b: float, H: float, EA: float, w: float
 ) -> tuple[float, float, float, float, int, int]:
-    """The inverse of the cable model ``model`` (`MASSLESS` ... `ELASTIC_CATENARY`) with the
-    horizontal tension H > 0 at the span x_b > 0: the inverse 6-tuple (L0, V, tension_A,
-    tension_B, iterations, status)."""
-    if model == MASSLESS or model == ELASTIC:
-        return straight_inverse(x_b, z_b, H, EA, model == ELASTIC)
-    if model == CATENARY:
+    """The inverse kernel of the model with code ``model`` (x_b > 0, H > 0).
+    Returns L0, V, tension_A, tension_B, iterations, status."""
+    if model == MODEL_MASSLESS or model == MODEL_ELASTIC:
+        return straight_inverse(x_b, z_b, H, EA, model == MODEL_ELASTIC)
+    if model == MODEL_CATENARY:
         return catenary_inverse(x_b, z_b, H, w)
-    if model == ELASTIC_CATENARY:
+    if model == MODEL_ELASTIC_CATENARY:
         return elastic_catenary_inverse(x_b, z_b, H, EA, w)
-    return hefty_inverse(x_b, z_b, H, EA, w, model - HEFTY_R1 + 1)
+    return hefty_inverse(x_b, z_b, H, EA, w, model - MODEL_HEFTY_R1 + 1)
+
+
+@jit
+def model_stretches(model: int) -> bool:
+    """Whether the model's length shrinks under tension (its L0 depends on EA): elastic,
+    hefty-r2, hefty-r3 and the elastic catenary."""
+    return (
+        model == MODEL_ELASTIC
+        or model == MODEL_HEFTY_R2
+        or model == MODEL_HEFTY_R3
+        or model == MODEL_ELASTIC_CATENARY
+    )
 
 
 # ----- batch kernels: loops over the scalar kernels --------------------------------------
