@@ -58,6 +58,9 @@ def test_figures_and_report(results):
     assert (results / "workspace.csv").exists()
     assert "valid workspace shrinks" in report
     assert "*Paper:*" in report and "*Ours:*" in report and "*Why:*" in report
+    # The exact model's one-pose speed, timed in the run (300 calls of each in a quick run).
+    assert "the exact model at control-loop speed (beyond the paper)" in report
+    assert "300 calls each" in report and "| speed |" in report
 
 
 def test_no_plots_and_another_robot(tmp_path):

@@ -417,6 +417,43 @@ def _workspace_finding(workspace: Any) -> Finding | None:
     )
 
 
+def speed_finding(speed: Any) -> Finding | None:
+    """Beyond the paper: the exact model's one-pose IK time against the simplified one's, as
+    this run measured them (`cablesag.studies.speed`)."""
+    if speed is None:
+        return None
+    us = 1e6
+    simplified, exact = (np.asarray(t, dtype=float) for t in (speed.simplified, speed.exact))
+    ours = (
+        f"one pose of inverse kinematics with a prepared solver (`cablesag.ik_solver`), "
+        f"{speed.poses} calls each on random poses at {speed.mass:g} kg "
+        f"({100 * speed.feasible:.0f} % feasible), timed in this run: the simplified analysis "
+        f"with hefty-r2 cables median {np.median(simplified) * us:.0f} us (99th percentile "
+        f"{np.percentile(simplified, 99) * us:.0f} us), the exact analysis with elastic-"
+        f"catenary cables median {np.median(exact) * us:.0f} us (99th percentile "
+        f"{np.percentile(exact, 99) * us:.0f} us): {speed.ratio:.1f} times the simplified"
+    )
+    fast = float(np.median(exact)) <= 1e-4  # within a tenth of a 1 kHz control period
+    return Finding(
+        "the exact model at control-loop speed (beyond the paper)",
+        "the exact model (elastic catenary, exact static analysis) is impractical in "
+        "real-time environments, especially for the inverse kinematics and the tension "
+        "distribution (Sec. I): the reason for the simplified model.",
+        ours + ".",
+        "finding of ours",
+        (
+            "compiled, the exact analysis is a few Newton iterations over the simplified start, "
+            "each a handful of elastic-catenary inverses: it costs a small multiple of the "
+            "simplified model's time and fits well inside a 1 kHz control period, so the "
+            "simplification is no longer needed for speed; it stays useful for its closed "
+            "forms (eq. 31) and its linear feasibility test (the workspace)."
+            if fast
+            else "on this machine in this run the exact solve took more than 100 us a pose: "
+            "the comparison above is what it measured."
+        ),
+    )
+
+
 def _stats_table(tables: dict[str, StudyTable]) -> str:
     lines = [
         "| study | model | median dL | max dL | median dX | max dX | median nu_max | max eta_max |",
@@ -512,7 +549,11 @@ def report_markdown(result: Any, robot: Any, out_dir: Path, *, quick: bool = Fal
         _run_table(result),
         "## Findings\n",
     ]
-    for k, f in enumerate(findings(tables, getattr(result, "workspace", None)), start=1):
+    found = findings(tables, getattr(result, "workspace", None))
+    speed = speed_finding(getattr(result, "speed", None))
+    if speed is not None:
+        found.append(speed)
+    for k, f in enumerate(found, start=1):
         text.append(f.markdown(k))
     text.append("## Numbers per study and model\n")
     text.append(_stats_table(tables))

@@ -57,6 +57,8 @@ class ReproduceResult:
         The calibration on the measured Table I poses (CoGiRo only).
     notes : list of str
         What did not run and why.
+    speed : SpeedStudy or None
+        One-pose IK times of the exact and the simplified model (`cablesag.studies.speed`).
     """
 
     out_dir: Path
@@ -66,6 +68,7 @@ class ReproduceResult:
     workspace: Any = None
     notes: list[str] = field(default_factory=list)
     calibration: Any = None
+    speed: Any = None
 
 
 STUDIES = ("trajectory", "payload", "poses", "workspace", "figures", "report")
@@ -219,6 +222,14 @@ def _run(
         else:
             _figures(robot, result, run, tick("figures"))
             result.seconds["figures"] = time.perf_counter() - start
+
+    from cablesag.studies.speed import run_speed_study
+
+    start = time.perf_counter()
+    result.speed = run_speed_study(robot, quick=quick)
+    if result.speed is None:
+        result.notes.append("no speed study: the exact analysis does not model pulleys yet")
+    result.seconds["speed"] = time.perf_counter() - start
 
     from cablesag.studies.report import report_markdown
 
