@@ -342,3 +342,16 @@ def test_one_pose_inverse_kinematics_follows_the_robot_it_is_given(robot):
         assert_same(got, ref, 0)
     one = inverse_kinematics(robot, com=(0.5, 0.5, 1.5), mass=MASS).L0
     assert np.abs(one - inverse_kinematics(stiffer, com=(0.5, 0.5, 1.5), mass=MASS).L0).max() > 1e-4
+
+
+@pytest.mark.parametrize("analysis", ANALYSES)
+def test_one_pose_with_tension_bounds_and_an_applied_wrench(robot, analysis):
+    com, euler = poses(8, seed=17)
+    applied = np.array([30.0, -20.0, -150.0, 5.0, 12.0, -4.0])
+    options = dict(mass=MASS, model="all", analysis=analysis, bounds="tension_B",
+                   applied=applied, **QUIET)  # fmt: skip
+    ref = inverse_kinematics(robot, com=com, euler=euler, **options)
+    for k in range(len(com)):
+        got = inverse_kinematics(robot, com=com[k], euler=euler[k], **options)
+        for name in ref:
+            assert_same(got[name], ref[name], k)

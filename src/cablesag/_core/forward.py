@@ -288,9 +288,8 @@ def evaluate(anchors, attachments, c, L0, EA, w, weight, applied, q, prev, warm,
     geo.rotate(R, c, Rc)
     ok = True
     for i in range(attachments.shape[0]):
-        bx, by, bz = attachments[i, 0], attachments[i, 1], attachments[i, 2]
+        geo.rotate(R, attachments[i], Rb[i])
         for j in range(3):
-            Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
             B[i, j] = q[j] + Rb[i, j]
         good = point_cable(anchors[i], B[i], L0[i], EA[i], w[i], prev[i], warm, tol, max_iter,
                            cables[i])  # fmt: skip
@@ -470,9 +469,7 @@ def chord_residuals(anchors, attachments, L0, q, R, Rb, u, res):
     geo.rotation_from_euler(q[3], q[4], q[5], R)
     cost = 0.0
     for i in range(attachments.shape[0]):
-        bx, by, bz = attachments[i, 0], attachments[i, 1], attachments[i, 2]
-        for j in range(3):
-            Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
+        geo.rotate(R, attachments[i], Rb[i])
         d0 = anchors[i, 0] - (q[0] + Rb[i, 0])
         d1 = anchors[i, 1] - (q[1] + Rb[i, 1])
         d2 = anchors[i, 2] - (q[2] + Rb[i, 2])
@@ -570,9 +567,7 @@ def stretched(anchors, attachments, c, L0, EA, weight, applied, q, step_limit, w
     geo.rotation_from_euler(q[3], q[4], q[5], R)
     geo.rotate(R, c, Rc)
     for i in range(m):
-        bx, by, bz = attachments[i, 0], attachments[i, 1], attachments[i, 2]
-        for j in range(3):
-            Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
+        geo.rotate(R, attachments[i], Rb[i])
         d0 = anchors[i, 0] - (q[0] + Rb[i, 0])
         d1 = anchors[i, 1] - (q[1] + Rb[i, 1])
         d2 = anchors[i, 2] - (q[2] + Rb[i, 2])

@@ -104,12 +104,6 @@ POINT, EULER, WEIGHT, APPLIED = 0, 3, 6, 7
 POSE_SIZE = 13
 
 
-@jit
-def robot_size(m):
-    """Floats of `ik_pose`'s robot array for m cables."""
-    return 10 * m + 3
-
-
 # Layout of `ik_pose`'s outputs, for k models. ``rows`` (`out_rows`, m) float64: the chords
 # x_b, z_b, L [m]; per analysis a the 5 rows of `statics.linear_analysis_batch`'s forces from
 # `FORCES_ROW` + 5 a (H, V, tension_A, tension_B [N], nu [-]); per model j its 5 lengths rows
