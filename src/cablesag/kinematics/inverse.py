@@ -713,6 +713,15 @@ class _OnePose:
             for j, (name, a) in enumerate(zip(names, feeds, strict=True))
         ]  # fmt: skip
         self.analyses = [(a, _ANALYSIS_INDEX[a]) for a in dict.fromkeys(feeds)]
+        # each analysis' StaticsResult fields that do not change with the pose
+        self.templates = {
+            a: {
+                "analysis": a, "method": method, "bounds": "tension" if a == "massless" else bounds,
+                "lower": self.lower, "upper": self.upper, "exit_points": self.exit_points,
+                "wrap": self.wrap,
+            }
+            for a, _ in self.analyses
+        }  # fmt: skip
         config = np.zeros(core.CONFIG_HEAD + 2 * k, dtype=np.int64)
         config[core.METHOD] = distribution.METHOD_CODES[method]
         config[core.BOUNDS] = static_analysis.BOUNDS_CODES[bounds]
@@ -762,7 +771,10 @@ class _OnePose:
             raise ValueError(on_exit_point_message(self.robot, int(first), ()))
         if nonpositive:
             return None
-        geometry = (scalars[:3], pose[core.EULER : core.EULER + 3], rows[0], rows[1], rows[2])
+        geometry = {
+            "position": scalars[:3], "euler": pose[core.EULER : core.EULER + 3], "x_b": rows[0],
+            "z_b": rows[1], "L": rows[2],
+        }  # fmt: skip
         statics = {
             a: self._statics(a, i, rows, scalars, ints, geometry, max_iter)
             for a, i in self.analyses
@@ -780,15 +792,16 @@ class _OnePose:
                         name, str(self.robot.cable_names[cable]), cable, int(status[cable])
                     )
                     feasible, reason = _FALSE, _constant(why)
+            L0 = rows[r]
             results[name] = _batching.frozen_result(
                 InverseKinematicsResult,
                 {
                     "model": name,
                     "analysis": a,
-                    "L0": rows[r],
-                    "exit_points": st.exit_points,
-                    "wrap": st.wrap,
-                    "L0_free": rows[r],
+                    "L0": L0,
+                    "exit_points": self.exit_points,
+                    "wrap": self.wrap,
+                    "L0_free": L0,
                     "H": st.H,
                     "V": rows[r + 1],
                     "tension_A": rows[r + 2],
@@ -811,7 +824,7 @@ class _OnePose:
         rows: FloatArray,
         scalars: FloatArray,
         ints: np.ndarray,
-        geometry: tuple[FloatArray, ...],
+        geometry: dict[str, FloatArray],
         max_iter: int,
     ) -> StaticsResult:
         """The `StaticsResult` of analysis ``analysis`` (its index i) at the pose."""
@@ -819,67 +832,52 @@ class _OnePose:
         c = exact_core.CODE_ROWS * i
         r = core.REALS + 4 * i
         H, tension_B = rows[f + static_core.H_ROW], rows[f + static_core.TENSION_B_ROW]
-        code = int(ints[c + exact_core.STATUS_ROW])
-        ok = code == static_core.OK
+        template = self.templates[analysis]
+        bounded = tension_B if template["bounds"] != "H" else H
+        code = ints.item(c + exact_core.STATUS_ROW)
         exact = analysis == "exact"
-        if analysis == "massless":
-            bounds, bounded = "tension", tension_B
+        if code == static_core.OK:
+            reason, success, feasible = _NO_REASON, _TRUE, _TRUE
         else:
-            bounds = self.bounds
-            bounded = H if bounds == "H" else tension_B
-        if ok:
-            reason = _NO_REASON
-        elif exact:
-            text = static_analysis.exact_reason(
-                self.robot, self.method, bounds, ints[c : c + exact_core.CODE_ROWS],
-                scalars[r : r + 4], bounded, max_iter,
-            )  # fmt: skip
-            reason = _constant(text)
-        else:
-            reason = _constant(
-                static_analysis.linear_reason(
-                    analysis, self.method, code, int(ints[c + exact_core.DIST_STATUS_ROW]),
-                    int(ints[c + exact_core.CABLE_ROW]),
-                    float(scalars[r + exact_core.VALUE_ROW]),
-                    float(scalars[r + exact_core.BOUND_ROW]),
-                    int(ints[c + exact_core.FLAG_ROW]),
-                )
-            )  # fmt: skip
-        if ok:
-            success = _TRUE
-        elif exact:
-            success = _TRUE if code == exact_core.BOUND_VIOLATED else _FALSE
-        else:
-            success = _FALSE
-        position, euler, x_b, z_b, L = geometry
+            reason = _constant(self._reason(analysis, code, i, scalars, ints, bounded, max_iter))
+            success = _TRUE if exact and code == exact_core.BOUND_VIOLATED else _FALSE
+            feasible = _FALSE
         return _batching.frozen_result(
             StaticsResult,
             {
-                "analysis": analysis,
-                "method": self.method,
-                "bounds": bounds,
+                **template,
+                **geometry,
                 "H": H,
                 "V": rows[f + static_core.V_ROW],
                 "tension_B": tension_B,
                 "tension_A": rows[f + static_core.TENSION_A_ROW],
                 "bounded": bounded,
-                "lower": self.lower,
-                "upper": self.upper,
                 "success": success,
-                "feasible": _TRUE if ok else _FALSE,
+                "feasible": feasible,
                 "status": ints[c + exact_core.STATUS_ROW, ...],
                 "reason": reason,
                 "iterations": ints[c + exact_core.ITERATIONS_ROW, ...] if exact else _NO_ITERATIONS,
                 "residual": scalars[r + exact_core.RESIDUAL_ROW, ...],
-                "position": position,
-                "euler": euler,
-                "x_b": x_b,
-                "z_b": z_b,
-                "L": L,
-                "exit_points": self.exit_points,
-                "wrap": self.wrap,
             },
         )
+
+    def _reason(
+        self, analysis: str, code: int, i: int, scalars: FloatArray, ints: np.ndarray,
+        bounded: FloatArray, max_iter: int,
+    ) -> str:  # fmt: skip
+        """Why analysis ``analysis`` (its index i) failed at the pose (its core's ``code``)."""
+        c = exact_core.CODE_ROWS * i
+        r = core.REALS + 4 * i
+        if analysis == "exact":
+            return static_analysis.exact_reason(
+                self.robot, self.method, self.bounds, ints[c : c + exact_core.CODE_ROWS],
+                scalars[r : r + 4], bounded, max_iter,
+            )  # fmt: skip
+        return static_analysis.linear_reason(
+            analysis, self.method, code, int(ints[c + exact_core.DIST_STATUS_ROW]),
+            int(ints[c + exact_core.CABLE_ROW]), float(scalars[r + exact_core.VALUE_ROW]),
+            float(scalars[r + exact_core.BOUND_ROW]), int(ints[c + exact_core.FLAG_ROW]),
+        )  # fmt: skip
 
 
 #: how many robots and options `inverse_kinematics` keeps laid out for its one-pose path
