@@ -14,8 +14,16 @@ basis of the row space of the simplified matrix A_s = W diag(L / x_b), and Newto
 way to zero. Converged when |F| <= `RTOL` times the larger of the external force and the
 largest H_s (at least 1 N).
 
-A cable over a swivel pulley (a later step) replaces `exact_cable` by its own "given the free
-span's H: V, L0 and dV/dH", its exit point moving with H; the Newton around it stays.
+A cable over a swivel pulley (docs/pulleys.md) replaces `exact_cable` by its own,
+`pulleys.pulley_exact_cable`: given the free span's H, its exit point (warm-started from the
+previous iterate's wrap), the free span's x_b, z_b and h' from it, V, L0_free, dV/dH and
+dh'/dH with the exit point moving with H (dh'/dH = 0 for a vertical swivel axis: the free
+span stays in the vertical plane through the anchor and B; a tilted axis swivels the pulley,
+and the term is kept), so that dF/dH_i = -[h_i + H_i dh_i/dH_i + dV_i/dH_i e_z; Rb_i x (...)].
+The start is the simplified analysis over the pulleys (`statics.simplified_over_pulleys`,
+its exit points and matrix), the Newton around it the same. The kernels take the pulleys as
+an optional last argument ``over`` (None, the default: the point model, compiled without
+the pulley branches).
 
 Status codes (``StaticsResult.status``): `OK` 0, `NOT_CONVERGED` 3, `BOUND_VIOLATED` 4,
 `NO_START` 5 (the simplified analysis found no forces to start from).
@@ -29,6 +37,7 @@ import numpy as np
 
 from cablesag._core import distribution as dist
 from cablesag._core import geometry as geo
+from cablesag._core import pulleys
 from cablesag._core import statics as lin
 from cablesag._core._jit import jit
 from cablesag._core.cables import CONVERGED, elastic_catenary_dV_dH, elastic_catenary_inverse
@@ -77,12 +86,36 @@ def exact_work(m):
 
 
 @jit
-def exact_newton(x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work):
+def _pulley_cable(i, H, EA, w, x_b, z_b, h, V, L0, dV, over):
+    """`pulleys.pulley_exact_cable` of cable i of `exact_newton` over pulleys, written into
+    its arrays. Returns whether it succeeded."""
+    A, E, r, B, exits, wrap, L, dh = over
+    res = pulleys.pulley_exact_cable(
+        (A[i, 0], A[i, 1], A[i, 2]), (E[i, 0], E[i, 1], E[i, 2]), r[i],
+        (B[i, 0], B[i, 1], B[i, 2]), H[i], EA[i], w[i], wrap[i],
+    )  # fmt: skip
+    if res[0] != pulleys.OK:
+        return False
+    x = res[1]
+    for u in range(3):
+        exits[i, u] = x[u]
+    wrap[i], x_b[i], z_b[i], L[i], h[i, 0], h[i, 1] = res[2], res[3], res[4], res[5], res[6], res[7]
+    L0[i], V[i], dV[i], dh[i, 0], dh[i, 1] = res[8], res[9], res[11], res[12], res[13]
+    return True
+
+
+@jit
+def exact_newton(x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work, over=None):
     """Newton on the exact equilibrium of one pose from H (m,) [N] (the simplified solution;
     overwritten with the last iterate), along the row space Q (m, 6) of the simplified
     matrix. Chords x_b, z_b (m,), h, Rb (m, 3), w_ext (6,); writes V (m,) and the work's L0
     (m,) of the last iterate. Returns (converged, a cable's inverse failed, iterations,
-    residual |F| of the last evaluation or NaN if none)."""
+    residual |F| of the last evaluation or NaN if none).
+
+    Over pulleys, ``over`` = (anchors, E (m, 3), r (m,), B (m, 3) [m], exits (m, 3), wrap
+    (m,), L (m,), dh (m, 2)): each cable is `pulleys.pulley_exact_cable` from its wrap, which
+    then writes the exit points and wraps, the free spans' x_b, z_b, L and h, and dh = dh'/dH
+    of the last iterate; the work's L0 are the free spans' L0_free."""
     m = x_b.shape[0]
     _, J, JQ, M, F, step, L0, dV = work
     scale = max(math.sqrt(w_ext[0] ** 2 + w_ext[1] ** 2 + w_ext[2] ** 2), 1.0)
@@ -92,8 +125,11 @@ def exact_newton(x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work):
     iterations = 0
     for it in range(max_iter + 1):
         for i in range(m):
-            L0[i], V[i], dV[i], status = exact_cable(x_b[i], z_b[i], H[i], EA[i], w[i])
-            if status != CONVERGED:
+            if over is None:
+                L0[i], V[i], dV[i], status = exact_cable(x_b[i], z_b[i], H[i], EA[i], w[i])
+                if status != CONVERGED:
+                    return False, True, iterations, residual
+            elif not _pulley_cable(i, H, EA, w, x_b, z_b, h, V, L0, dV, over):
                 return False, True, iterations, residual
         for a in range(6):
             F[a] = 0.0
@@ -118,6 +154,10 @@ def exact_newton(x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work):
         # dF/dH_i = -[h_i + dV_i/dH_i e_z; Rb_i x (h_i + dV_i/dH_i e_z)]
         for i in range(m):
             cx, cy, cz = -h[i, 0], -h[i, 1], -dV[i]
+            if over is not None:
+                dh = over[7]
+                cx -= H[i] * dh[i, 0]
+                cy -= H[i] * dh[i, 1]
             J[0, i], J[1, i], J[2, i] = cx, cy, cz
             J[3, i] = Rb[i, 1] * cz - Rb[i, 2] * cy
             J[4, i] = Rb[i, 2] * cx - Rb[i, 0] * cz
@@ -181,7 +221,7 @@ def exact_forces(bounds, converged, H, V, L0, x_b, w, tmin, tmax, tension_A, ten
 @jit
 def exact_analysis(
     method, bounds, W, w_ext, x_b, z_b, L, h, Rb, w, EA, tmin, tmax, qp_t, qp_at_lo, qp_at_up,
-    qp_flag, max_iter, H, V, tension_A, tension_B, nu, lin_work, work,
+    qp_flag, max_iter, H, V, tension_A, tension_B, nu, lin_work, work, over=None,
 ):  # fmt: skip
     """The exact analysis of one pose from its wrench matrix W (6, m), w_ext (6,), chords
     x_b, z_b, L (m,), h, Rb (m, 3): the simplified analysis (`statics.linear_analysis` with
@@ -189,17 +229,32 @@ def exact_analysis(
     `exact_forces`. Writes H, V, tension_A, tension_B [N] and nu [-] (m,) (NaN where it
     failed). ``lin_work`` is `statics.linear_work`'s, ``work`` `exact_work`'s.
 
+    Over pulleys, ``over`` = (anchors, E (m, 3), r (m,), attachments (m, 3), p (3,), R
+    (3, 3), B (m, 3), u (m, 3), exits (m, 3), wrap (m,), straight (m, 3), straight_wrap (m,),
+    dh (m, 2)), the pose's geometry (`geometry.pose`) with W and the chords at the straight
+    construction's exit points ``straight``, ``straight_wrap`` (`statics.pose_pulleys`): the
+    start is `statics.simplified_over_pulleys`, and exits, wrap, the chords, h and u (from the
+    exit points at the start) hold the exact cables' exit points and free spans on return.
+
     Returns (status, iterations, detail, residual, nu_max, start): the exact status, Newton's
     iterations, the detail of `DETAIL_ROW`, |F| at the last iterate (NaN without a start),
     nu_max (NaN where not converged) and the simplified start's result tuple (status,
     distribution status, cable, value, bound, flag, residual).
     """
     A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed = lin_work
-    start = lin.linear_analysis(
-        lin.SIMPLIFIED, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
-        qp_t, qp_at_lo, qp_at_up, qp_flag, H, V, tension_A, tension_B,
-        A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
-    )  # fmt: skip
+    if over is None:
+        start = lin.linear_analysis(
+            lin.SIMPLIFIED, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+            qp_t, qp_at_lo, qp_at_up, qp_flag, H, V, tension_A, tension_B,
+            A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+        )  # fmt: skip
+    else:
+        anchors, E, r, attachments, p, R, B, u, exits, wrap, straight, straight_wrap, dh = over
+        start = lin.simplified_over_pulleys(
+            method, bounds, anchors, E, r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W,
+            w_ext, w, tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, H, V, tension_A,
+            tension_B, lin_work, straight, straight_wrap, exits, wrap,
+        )[:7]  # fmt: skip
     m = x_b.shape[0]
     if start[0] != OK:
         for i in range(m):
@@ -210,9 +265,15 @@ def exact_analysis(
         dist.row_basis(Vq, Q, vec[0])
     else:  # (a simplified success has full rank)
         Q[:] = math.nan
-    converged, failed, iterations, residual = exact_newton(
-        x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work
-    )
+    if over is None:
+        converged, failed, iterations, residual = exact_newton(
+            x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work
+        )
+    else:
+        converged, failed, iterations, residual = exact_newton(
+            x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work,
+            (over[0], over[1], over[2], over[6], over[8], over[9], L, over[12]),
+        )  # fmt: skip
     status, worst, nu_max = exact_forces(
         bounds, converged, H, V, work[6], x_b, w, tmin, tmax, tension_A, tension_B, nu
     )
@@ -226,7 +287,7 @@ def exact_analysis(
 def exact_analysis_batch(
     method, bounds, exits, attachments, c, points, from_com, euler, weight, applied, w, EA,
     tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, max_iter, origin, chords, forces, codes,
-    reals, success,
+    reals, success, over=None,
 ):  # fmt: skip
     """`exact_analysis` of n poses (the pose inputs of `statics.linear_analysis_batch`, with
     EA (m,) [N]; for `distribution.QP` the simplified start's QP solutions, (n, m) and (n,),
@@ -237,6 +298,15 @@ def exact_analysis_batch(
     (`CODE_ROWS`, n) int64 and reals (4, n) (the rows above), success (n,) (Newton
     converged). Returns (first pose, cable with L = 0 or -1, -1; the number of poses whose
     status is not OK; the number of converged poses with a cable of x_b <= 0 or H <= 0).
+
+    A fifth value: (-1, -1, 0) without pulleys.
+
+    Over pulleys, ``over`` = (E (m, 3), r (m,), exit_points (n, m, 3), wrap (n, m), B_out
+    (n, m, 3)), ``exits`` then the anchors (1 row): each pose's exit points and wraps (the
+    exact cables', or the straight construction's where the start failed, the last
+    iterate's where Newton did) and attachment points are written, the chords are the free
+    spans', and the fifth value returned is the first pose, cable and `pulleys` status where
+    the straight construction failed (B on a swivel axis or inside a pulley), or (-1, -1, 0).
     """
     n, m = origin.shape[0], attachments.shape[0]
     R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = lin.pose_work(m)
@@ -246,21 +316,51 @@ def exact_analysis_batch(
     bad_pose, bad_cable = -1, -1
     failed = 0
     nonpositive = 0
+    pulley_bad = (-1, -1, 0)
+    if over is not None:
+        ex, wr, straight, straight_wrap = (
+            np.empty((m, 3)), np.empty(m), np.empty((m, 3)), np.empty(m)
+        )
+        dh = np.empty((m, 2))
     for k in range(n):
+        anchors = exits[min(k, exits.shape[0] - 1)]
         first = geo.pose(
-            exits[min(k, exits.shape[0] - 1)], attachments, c, points[min(k, points.shape[0] - 1)],
+            anchors, attachments, c, points[min(k, points.shape[0] - 1)],
             from_com, euler[min(k, euler.shape[0] - 1)], weight[min(k, weight.shape[0] - 1)],
             applied[min(k, applied.shape[0] - 1)], R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext,
         )  # fmt: skip
+        if over is not None:
+            first, bad, bad_status = lin.pose_pulleys(
+                anchors, over[0], over[1], attachments, p, R, Rb, B, u, h, x_b, z_b, L, W,
+                straight, straight_wrap,
+            )  # fmt: skip
+            if bad >= 0 and pulley_bad[0] < 0:
+                pulley_bad = (k, bad, bad_status)
         if first >= 0 and bad_pose < 0:
             bad_pose, bad_cable = k, first
         q = k if qp else 0
-        status, iterations, detail, residual, nu_max, start = exact_analysis(
-            method, bounds, W, w_ext, x_b, z_b, L, h, Rb, w, EA, tmin, tmax,
-            qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], max_iter,
-            forces[lin.H_ROW, k], forces[lin.V_ROW, k], forces[lin.TENSION_A_ROW, k],
-            forces[lin.TENSION_B_ROW, k], forces[lin.NU_ROW, k], lin_work, work,
-        )  # fmt: skip
+        if over is None:
+            status, iterations, detail, residual, nu_max, start = exact_analysis(
+                method, bounds, W, w_ext, x_b, z_b, L, h, Rb, w, EA, tmin, tmax,
+                qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], max_iter,
+                forces[lin.H_ROW, k], forces[lin.V_ROW, k], forces[lin.TENSION_A_ROW, k],
+                forces[lin.TENSION_B_ROW, k], forces[lin.NU_ROW, k], lin_work, work,
+            )  # fmt: skip
+        else:
+            status, iterations, detail, residual, nu_max, start = exact_analysis(
+                method, bounds, W, w_ext, x_b, z_b, L, h, Rb, w, EA, tmin, tmax,
+                qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], max_iter,
+                forces[lin.H_ROW, k], forces[lin.V_ROW, k], forces[lin.TENSION_A_ROW, k],
+                forces[lin.TENSION_B_ROW, k], forces[lin.NU_ROW, k], lin_work, work,
+                (anchors, over[0], over[1], attachments, p, R, B, u, ex, wr, straight,
+                 straight_wrap, dh),
+            )  # fmt: skip
+            exit_points, wrap, B_out = over[2], over[3], over[4]
+            for i in range(m):
+                wrap[k, i] = wr[i]
+                for j in range(3):
+                    exit_points[k, i, j] = ex[i, j]
+                    B_out[k, i, j] = B[i, j]
         for j in range(3):
             origin[k, j] = p[j]
         positive = True
@@ -284,4 +384,4 @@ def exact_analysis_batch(
         reals[BOUND_ROW, k] = start[4]
         reals[RESIDUAL_ROW, k] = residual
         reals[NU_MAX_ROW, k] = nu_max
-    return bad_pose, bad_cable, failed, nonpositive
+    return bad_pose, bad_cable, failed, nonpositive, pulley_bad

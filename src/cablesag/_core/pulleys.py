@@ -55,6 +55,7 @@ from cablesag._core._jit import jit
 from cablesag._core.cables import (
     CONVERGED,
     MODEL_ELASTIC,
+    MODEL_ELASTIC_CATENARY,
     MODEL_MASSLESS,
     PARALLEL_MIN,
     elastic_catenary_dV_dH,
@@ -80,6 +81,7 @@ __all__ = [
     "VERTICAL_SPAN",
     "pose_sagging_exits",
     "pose_straight_exits",
+    "pulley_exact_cable",
     "pulley_plane",
     "sagging_exit",
     "sagging_exit_dH",
@@ -456,15 +458,16 @@ def _from_exit(model, c, x, t, r, b, H, EA, w, iterations):
 
 
 @jit
-def sagging_exit(a, e, r, b, H, EA, w, model):
+def sagging_exit(a, e, r, b, H, EA, w, model, start=math.nan):
     """Where a cable with the horizontal tension H leaves its pulley, and its length from A.
 
     The massless and elastic models leave along their chord: CASPR's construction
     (`straight_exit`). Every other model (and `SIMPLIFIED_CABLE`) leaves where its own
     tangent at its A end is the circle's direction of travel: the fixed point of X <- the
     exit point that the free span from X asks for (the module text), from the straight
-    construction, until X moves by at most `EXIT_TOL` (or 8 eps of the coordinates); the
-    returned values are those of the free span from the returned X.
+    construction (or from the wrap ``start`` in the straight construction's plane), until X
+    moves by at most `EXIT_TOL` (or 8 eps of the coordinates); the returned values are those
+    of the free span from the returned X.
 
     Parameters
     ----------
@@ -484,6 +487,9 @@ def sagging_exit(a, e, r, b, H, EA, w, model):
         Weight per unit unstrained length [N/m], >= 0.
     model : int
         The cable model's code (`cables.MODEL_*`), or `SIMPLIFIED_CABLE`.
+    start : float, optional
+        Wrap to start the iteration from [rad] (e.g. a nearby H's, within (0, 2 pi)); NaN (the
+        default): the straight construction's.
 
     Returns
     -------
@@ -524,6 +530,8 @@ def sagging_exit(a, e, r, b, H, EA, w, model):
     if status != OK:
         return _failed(status, CONVERGED, 0)
     n0, n1, n2 = -e1[0], -e1[1], -e1[2]  # unit, from the axis towards the centre
+    if start > 0.0 and start < _TWO_PI:  # (False for NaN)
+        ct, st = math.cos(start), math.sin(start)
     scale = r
     for k in range(3):
         scale = max(scale, abs(a[k]), abs(b[k]))
@@ -674,6 +682,57 @@ def sagging_exit_dH(a, e, r, b, H, EA, w, c, x, wrap, V, L0_free):
     )
     dhh = (dh[0, 0] * dpsi + dh[1, 0] * dt, dh[0, 1] * dpsi + dh[1, 1] * dt, 0.0)
     return dV, dhh, dexit, dt
+
+
+@jit
+def pulley_exact_cable(a, e, r, b, H, EA, w, start):
+    """The per-cable function of the exact analysis for an elastic catenary over a swivel
+    pulley: given the free span's horizontal tension H > 0 [N], where it leaves the pulley
+    (`sagging_exit`, from the wrap ``start`` [rad], e.g. the previous iterate's, or NaN: the
+    straight construction's) and the derivatives in H that Newton needs
+    (`sagging_exit_dH`: the exit point moves with H; for a vertical axis the free span's
+    horizontal direction does not, for a tilted one it does).
+
+    Parameters
+    ----------
+    a, e, r, b, H, EA, w
+        As in `sagging_exit`; any swivel axis.
+    start : float
+        Wrap to start from [rad], or NaN.
+
+    Returns
+    -------
+    status : int
+        `sagging_exit`'s (``OK``, else every value is NaN).
+    x : 3-tuple of float
+        Exit point [m].
+    wrap : float
+        [rad].
+    x_b, z_b, L : float
+        The free span from the exit point: horizontal span, height of B above the exit point
+        and chord [m].
+    hx, hy : float
+        Its horizontal unit vector h' [-].
+    L0_free : float
+        [m].
+    V, tension_A : float
+        Vertical force at B and tension at the exit point [N].
+    dV_dH : float
+        dV/dH at fixed B, the exit point moving [-].
+    dhx_dH, dhy_dH : float
+        d h'/dH [1/N] (0 for a vertical axis).
+    """
+    res = sagging_exit(a, e, r, b, H, EA, w, MODEL_ELASTIC_CATENARY, start)
+    if res[0] != OK:
+        nan = math.nan
+        return res[0], (nan, nan, nan), nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan
+    c, x, t, L0f, V, tA = res[3], res[4], res[5], res[6], res[7], res[8]
+    dV, dh, _, _ = sagging_exit_dH(a, e, r, b, H, EA, w, c, x, t, V, L0f)
+    d0, d1, d2 = b[0] - x[0], b[1] - x[1], b[2] - x[2]
+    x_b = hypot(d0, d1)
+    return (
+        OK, x, t, x_b, d2, hypot(x_b, d2), d0 / x_b, d1 / x_b, L0f, V, tA, dV, dh[0], dh[1]
+    )
 
 
 @jit

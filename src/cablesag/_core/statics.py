@@ -204,7 +204,7 @@ def pose_work(m):
 
 
 @jit
-def _pulley_pose(anchors, E, r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W, exits, wrap):
+def pose_pulleys(anchors, E, r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W, exits, wrap):
     """The straight exit points of one pose over its pulleys (B from `geometry.pose`), and the
     chords and wrench matrix from them. Returns (`geometry.chords`' zero-length cable or -1,
     the first cable whose straight construction failed or -1, its status)."""
@@ -230,6 +230,81 @@ def linear_work(m):
         np.empty((6, m)), np.empty(6), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
         np.empty((m, m - 6)), np.empty(m - 6), X, Vq, Wf, vec, fixed,
     )  # fmt: skip
+
+
+@jit
+def simplified_over_pulleys(
+    method, bounds, anchors, pulley_e, pulley_r, attachments, p, R, Rb, B, u, h, x_b, z_b, L,
+    W, w_ext, w, tmin, tmax, qp_t, qp_at_lo, qp_at_up, qp_flag, H_k, V_k, tA_k, tB_k,
+    lin_work, straight, straight_wrap, ex, wr,
+):  # fmt: skip
+    """The simplified analysis of one pose over its pulleys (the module text's fixed point),
+    from the straight construction's exit points ``straight`` (m, 3) and wraps
+    ``straight_wrap`` (m,), with the chords and wrench matrix W at them (`pose_pulleys`): the
+    analysis there, then its cables' exit points at its H and the analysis again until the
+    exit points move by at most `pulleys.EXIT_TOL`. Writes the forces H_k, V_k, tA_k, tB_k
+    (m,) [N] (NaN where it failed), the exit points ex (m, 3) [m] and wraps wr (m,) [rad] (the
+    straight ones where it failed), and the chords and W at them; the pose arguments are
+    those of `geometry.pose`, the qp ones of one pose, ``lin_work`` `linear_work`'s (its A
+    holds the simplified matrix at the exit points on return). Returns `linear_analysis`'
+    tuple and the exit points' iterations."""
+    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed = lin_work
+    m = attachments.shape[0]
+    qp = method == dist.QP
+    status, d_status, cable, value, bound, flag, residual = linear_analysis(
+        SIMPLIFIED, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+        qp_t, qp_at_lo, qp_at_up, qp_flag, H_k, V_k, tA_k, tB_k,
+        A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+    )  # fmt: skip
+    iterations = 0
+    ex[:] = straight
+    wr[:] = straight_wrap
+    if status == OK:
+        scale = 0.0
+        for i in range(m):
+            for j in range(3):
+                scale = max(scale, abs(B[i, j]), abs(anchors[i, j]))
+        tol = max(pulleys.EXIT_TOL, 16.0 * EPS * scale)
+        settled = False
+        moved = math.inf
+        for _ in range(pulleys.EXIT_MAX_ITER):
+            iterations += 1
+            moved, bad, bad_status = pulleys.pose_sagging_exits(
+                anchors, pulley_e, pulley_r, B, H_k, w, ex, wr
+            )
+            if bad >= 0:
+                status, cable, flag, value = PULLEY_FAILED, bad, bad_status, moved
+                break
+            _chords_from(ex, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W)
+            status, d_status, cable, value, bound, flag, residual = linear_analysis(
+                SIMPLIFIED, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+                qp_t, qp_at_lo, qp_at_up, qp_flag, H_k, V_k, tA_k, tB_k,
+                A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+            )  # fmt: skip
+            if status != OK:
+                break
+            if qp:
+                size = 0.0
+                for a in range(6):
+                    size = max(size, abs(rhs[a]))
+                for i in range(m):
+                    size = max(size, abs(up[i]))
+                if not residual <= QP_POLISH_RTOL * size:
+                    status, cable, flag, value = PULLEY_FAILED, -1, QP_ACTIVE_SET_CHANGED, 0.0
+                    break
+            if moved <= tol:
+                settled = True
+                break
+        if status == OK and not settled:
+            status, cable, flag, value = PULLEY_FAILED, -1, pulleys.NOT_CONVERGED, moved
+        if status != OK:  # back to the straight exit points, without forces
+            ex[:] = straight
+            wr[:] = straight_wrap
+            _chords_from(ex, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W)
+            for i in range(m):
+                H_k[i] = V_k[i] = tA_k[i] = tB_k[i] = math.nan
+            residual = math.nan
+    return status, d_status, cable, value, bound, flag, residual, iterations
 
 
 @jit
@@ -265,7 +340,8 @@ def linear_analysis_batch(
     """
     n, m = origin.shape[0], attachments.shape[0]
     R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext = pose_work(m)
-    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed = linear_work(m)
+    lin_work = linear_work(m)
+    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed = lin_work
     with_pulleys = pulley_r.shape[0] > 0
     straight = np.empty((m, 3))
     straight_wrap = np.empty(m)
@@ -284,7 +360,7 @@ def linear_analysis_batch(
             applied[min(k, applied.shape[0] - 1)], R, Rc, p, Rb, B, u, h, x_b, z_b, L, W, w_ext,
         )  # fmt: skip
         if with_pulleys:
-            first, bad, bad_status = _pulley_pose(
+            first, bad, bad_status = pose_pulleys(
                 anchors, pulley_e, pulley_r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W,
                 straight, straight_wrap,
             )  # fmt: skip
@@ -295,60 +371,25 @@ def linear_analysis_batch(
         q = k if qp else 0
         H_k, V_k = forces[H_ROW, k], forces[V_ROW, k]
         tA_k, tB_k = forces[TENSION_A_ROW, k], forces[TENSION_B_ROW, k]
-        status, d_status, cable, value, bound, flag, residual = linear_analysis(
-            analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
-            qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k,
-            A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
-        )  # fmt: skip
-        iterations = 0
-        if with_pulleys:
-            ex[:] = straight
-            wr[:] = straight_wrap
-        if with_pulleys and analysis == SIMPLIFIED and status == OK:
-            scale = 0.0
-            for i in range(m):
-                for j in range(3):
-                    scale = max(scale, abs(B[i, j]), abs(anchors[i, j]))
-            tol = max(pulleys.EXIT_TOL, 16.0 * EPS * scale)
-            settled = False
-            moved = math.inf
-            for _ in range(pulleys.EXIT_MAX_ITER):
-                iterations += 1
-                moved, bad, bad_status = pulleys.pose_sagging_exits(
-                    anchors, pulley_e, pulley_r, B, H_k, w, ex, wr
+        if with_pulleys and analysis == SIMPLIFIED:
+            status, d_status, cable, value, bound, flag, residual, iterations = (
+                simplified_over_pulleys(
+                    method, bounds, anchors, pulley_e, pulley_r, attachments, p, R, Rb, B, u,
+                    h, x_b, z_b, L, W, w_ext, w, tmin, tmax, qp_t[q], qp_at_lo[q],
+                    qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k, lin_work, straight,
+                    straight_wrap, ex, wr,
                 )
-                if bad >= 0:
-                    status, cable, flag, value = PULLEY_FAILED, bad, bad_status, moved
-                    break
-                _chords_from(ex, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W)
-                status, d_status, cable, value, bound, flag, residual = linear_analysis(
-                    analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
-                    qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k,
-                    A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
-                )  # fmt: skip
-                if status != OK:
-                    break
-                if qp:
-                    size = 0.0
-                    for a in range(6):
-                        size = max(size, abs(rhs[a]))
-                    for i in range(m):
-                        size = max(size, abs(up[i]))
-                    if not residual <= QP_POLISH_RTOL * size:
-                        status, cable, flag, value = PULLEY_FAILED, -1, QP_ACTIVE_SET_CHANGED, 0.0
-                        break
-                if moved <= tol:
-                    settled = True
-                    break
-            if status == OK and not settled:
-                status, cable, flag, value = PULLEY_FAILED, -1, pulleys.NOT_CONVERGED, moved
-            if status != OK:  # back to the straight exit points, without forces
+            )  # fmt: skip
+        else:
+            status, d_status, cable, value, bound, flag, residual = linear_analysis(
+                analysis, method, bounds, W, w_ext, x_b, z_b, L, Rb, w, tmin, tmax,
+                qp_t[q], qp_at_lo[q], qp_at_up[q], qp_flag[q], H_k, V_k, tA_k, tB_k,
+                A, rhs, lo, up, t, t_p, N, lam, X, Vq, Wf, vec, fixed,
+            )  # fmt: skip
+            iterations = 0
+            if with_pulleys:
                 ex[:] = straight
                 wr[:] = straight_wrap
-                _chords_from(ex, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W)
-                for i in range(m):
-                    H_k[i] = V_k[i] = tA_k[i] = tB_k[i] = math.nan
-                residual = math.nan
         if with_pulleys:
             for i in range(m):
                 wrap[k, i] = wr[i]
@@ -407,7 +448,7 @@ def system_batch(
             w_ext[k],
         )  # fmt: skip
         if pulley_r.shape[0] > 0:
-            first, _, _ = _pulley_pose(
+            first, _, _ = pose_pulleys(
                 anchors, pulley_e, pulley_r, attachments, p, R, Rb[k], B, u, h[k], x_b, z_b,
                 L, W, ex, wr,
             )  # fmt: skip
@@ -530,7 +571,7 @@ def feasibility_batch(
         geo.chords(anchors, attachments, p, R, Rb, B, u, h, x_b, z_b, L)
         geo.wrench_matrix(u, Rb, W)
         if with_pulleys:
-            _, bad, _ = _pulley_pose(
+            _, bad, _ = pose_pulleys(
                 anchors, pulley_e, pulley_r, attachments, p, R, Rb, B, u, h, x_b, z_b, L, W, ex,
                 wr,
             )  # fmt: skip

@@ -33,7 +33,9 @@ points that move with the pose: the massless analysis' straight cables from CASP
 construction (exact), the simplified analysis' cables of eq. 20 from where their own tangent,
 which depends on H, is the pulley's: the analysis and its exit points iterated to a fixed
 point in the core. The forces, spans and chords are then the free spans', and the results
-give the exit points and wrap angles. The exact analysis does not model pulleys yet.
+give the exit points and wrap angles. The exact analysis' elastic catenaries leave where
+their own tangent is the pulley's, the exit points moving with H inside its Newton (exact
+for any swivel axis), from the simplified analysis over the pulleys.
 
 Internal interface (``kinematics.inverse`` builds on it): `check_options`, `prepare_poses`
 (a validated, flat `Poses`), `solve` (the analyses of a `Poses`, as a `Statics` in the batch's
@@ -385,10 +387,6 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
     """
     n, m, shape = poses.n, robot.m, poses.shape
     over_pulleys = pulleys.has_pulleys(robot)
-    if over_pulleys and "exact" in analyses:
-        robot.require_point_model(
-            "the exact analysis (analysis='exact'; the massless and simplified analyses model them)"
-        )
     # Results in the batch's shape; the kernels write them through flat views.
     origin = np.empty((*shape, 3))
     origin_flat = origin.reshape(n, 3)
@@ -409,9 +407,13 @@ def solve(robot: Any, poses: Poses, analyses: tuple[str, ...], method: str, boun
     if chords is None:
         chords = np.empty((3, *shape, m))
     if "exact" in analyses:
-        fields["exact"] = _exact(
-            robot, poses, method, bounds, origin_flat, chords.reshape(3, n, m)
+        own = np.empty((3, *shape, m)) if over_pulleys else chords
+        fields["exact"] = out = _exact(
+            robot, poses, method, bounds, origin_flat, own.reshape(3, n, m), B=B
         )
+        if over_pulleys:
+            out.update(x_b=own[0], z_b=own[1], L=own[2])
+            chords = own if len(fields) == 1 else chords
     for out in fields.values():
         out.setdefault("feasible", out["success"])
         out["method"] = method
@@ -446,6 +448,21 @@ def _anchors_as_exits(robot: Any, shape: tuple[int, ...]) -> tuple[FloatArray, F
     if not shape:
         return robot.anchors, np.zeros(m)
     return np.broadcast_to(robot.anchors, (*shape, m, 3)), np.zeros((*shape, m))
+
+
+def _raise_on_pulley(
+    robot: Any, shape: tuple[int, ...], bad: tuple[int, int, int], B: FloatArray
+) -> None:
+    """Refuse the first pose (pose, cable, status) whose straight construction over a pulley
+    failed (B (n, m, 3) the attachment points); nothing if the pose is n (none)."""
+    first, cable, status = bad
+    if first < len(B):
+        index = np.unravel_index(first, shape) if shape else ()
+        raise ValueError(
+            pulleys.exit_failure_message(
+                robot, cable, status, B[first, cable], tuple(int(i) for i in index)
+            )
+        )
 
 
 def _raise_on_exit_point(robot: Any, shape: tuple[int, ...], pose: int, cable: int) -> None:
@@ -516,15 +533,8 @@ def _linear(
 
     # DAQP runs one pose at a time in Python: threads would only contend for the GIL.
     _batching.run_chunks(part, n, threads=method != "qp")
-    first, cable, p_status = min(bad_pulley)
-    if first < n:
-        index = np.unravel_index(first, shape) if shape else ()
-        point = B_f[first, cable]
-        raise ValueError(
-            pulleys.exit_failure_message(
-                robot, cable, p_status, point, tuple(int(i) for i in index)
-            )
-        )
+    if over_pulleys:
+        _raise_on_pulley(robot, shape, min(bad_pulley), B_f)
     first, cable = min(bad)
     if first < n:
         _raise_on_exit_point(robot, poses.shape, first, cable)
@@ -722,12 +732,23 @@ def _exact(
     bounds: str,
     origin: FloatArray,
     chords: FloatArray,
+    *,
+    B: FloatArray | None = None,
 ) -> dict[str, Any]:
     """The exact analysis of every pose (the core's `exact_analysis_batch`, chunks on threads):
     its fields in the poses' shape, and origin (n, 3) and chords (3, n, m) written (flat).
     Each pose starts from its own simplified forces, computed in the kernel: a large batch
-    holds no simplified forces beside its result."""
+    holds no simplified forces beside its result. Over pulleys, B (..., m, 3) is written too
+    and the fields hold ``exit_points`` and ``wrap``."""
     n, m, shape = poses.n, robot.m, poses.shape
+    pulley_e, pulley_r = pulleys.core_arrays(robot)
+    over_pulleys = pulley_r.size > 0
+    if over_pulleys:
+        assert B is not None
+        exit_points, wrap = np.empty((*shape, m, 3)), np.empty((*shape, m))
+        exits_f, wrap_f = exit_points.reshape(n, m, 3), wrap.reshape(n, m)
+        B_f = B.reshape(n, m, 3)
+    bad_pulley = [(n, -1, 0)]
     forces = np.empty((5, *shape, m))
     codes = np.empty((core_exact.CODE_ROWS, *shape), dtype=np.int64)
     success = np.empty(shape, dtype=bool)
@@ -749,16 +770,31 @@ def _exact(
             qp = distribution.qp_solutions(A, rhs, lo, up, b - a)
         else:
             qp = distribution.no_qp(m)
-        first, cable, count, slack = core_exact.exact_analysis_batch(
-            method_code, bounds_code, *args, *robot_args, *qp, max_iter, origin[a:b],
-            chords[:, a:b], forces_f[:, a:b], codes_f[:, a:b], reals_f[:, a:b], success_f[a:b],
+        outputs = (
+            origin[a:b], chords[:, a:b], forces_f[:, a:b], codes_f[:, a:b], reals_f[:, a:b],
+            success_f[a:b],
         )  # fmt: skip
+        if over_pulleys:
+            first, cable, count, slack, (p_pose, p_cable, p_status) = (
+                core_exact.exact_analysis_batch(
+                    method_code, bounds_code, *args, *robot_args, *qp, max_iter, *outputs,
+                    (pulley_e, pulley_r, exits_f[a:b], wrap_f[a:b], B_f[a:b]),
+                )
+            )
+            if p_pose >= 0:
+                bad_pulley.append((a + p_pose, p_cable, p_status))
+        else:
+            first, cable, count, slack, _ = core_exact.exact_analysis_batch(
+                method_code, bounds_code, *args, *robot_args, *qp, max_iter, *outputs
+            )
         if first >= 0:
             bad.append((a + first, cable))
         failed.append(count)  # (list.append is atomic: threads may share it)
         nonpositive.append(slack)
 
     _batching.run_chunks(part, n, threads=method != "qp")
+    if over_pulleys:
+        _raise_on_pulley(robot, shape, min(bad_pulley), B_f)
     first, cable = min(bad)
     if first < n:
         _raise_on_exit_point(robot, poses.shape, first, cable)
@@ -792,6 +828,7 @@ def _exact(
         positive_forces=sum(nonpositive) == 0,
         nu=forces[core.NU_ROW],
         nu_max=reals[core_exact.NU_MAX_ROW],
+        **({"exit_points": exit_points, "wrap": wrap} if over_pulleys else {}),
     )
 
 
