@@ -30,6 +30,7 @@ __all__ = [
     "STATUS_MESSAGES",
     "SaggingExits",
     "StraightExits",
+    "cable_ends",
     "core_arrays",
     "exit_failure_message",
     "has_pulleys",
@@ -104,6 +105,37 @@ def has_pulleys(robot: Robot) -> bool:
 
 
 _NONE = (np.zeros((0, 3)), np.zeros(0))
+
+#: An entry direction counts as vertical (a vertical swivel axis) within this angle [rad].
+VERTICAL_TOL = 1e-12
+
+
+def cable_ends(robot: Robot, what: str) -> FloatArray:
+    """The cables' fixed ends as forward statics' kernels take them (``cablesag._core.forward``):
+    the anchors (m, 3) without pulleys, else rows (m, 7) of anchor [m], unit entry direction
+    [-] and radius [m] (0: no pulley).
+
+    Forward statics over a pulley solves the elastic catenary in the vertical plane through
+    the anchor and B (docs/pulleys.md (b)), exact for a vertical swivel axis only: a pulley
+    whose entry direction is tilted from the vertical (by more than `VERTICAL_TOL` rad) is
+    refused, naming ``what``, the cable and its tilt.
+    """
+    anchors = np.ascontiguousarray(robot.anchors, dtype=np.float64)
+    if not has_pulleys(robot):
+        return anchors
+    assert robot.pulleys is not None
+    entry, radius = robot.pulleys.entry, robot.pulleys.radius
+    tilt = np.arccos(np.clip(np.abs(entry[:, 2]), 0.0, 1.0))
+    tilted = np.flatnonzero((radius > 0) & (tilt > VERTICAL_TOL))
+    if tilted.size:
+        i = int(tilted[0])
+        raise ValueError(
+            f"{what} models swivel pulleys with a vertical axis only: cable {i} "
+            f"({robot.cable_names[i]!r}) of robot {robot.name!r} enters its pulley along "
+            f"{entry[i].tolist()}, tilted {np.degrees(tilt[i]):.6g} degrees from the vertical "
+            f"(inverse kinematics and the static analyses take any axis)"
+        )
+    return np.ascontiguousarray(np.concatenate([anchors, entry, radius[:, None]], axis=1))
 
 
 def core_arrays(robot: Robot) -> tuple[FloatArray, FloatArray]:

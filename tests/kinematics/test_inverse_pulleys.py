@@ -211,11 +211,6 @@ def test_without_pulleys_the_new_fields_are_the_point_models():
         assert one.exit_points.shape == (8, 3) and one.wrap.shape == (8,)
 
 
-def test_exact_analysis_over_pulleys_is_refused_until_it_models_them(robot):
-    with pytest.raises(ValueError, match=r"the exact analysis \(analysis='exact'; the massless"):
-        cablesag.inverse_kinematics(robot, com=(0.0, 0.0, 1.0), analysis="exact")
-
-
 def test_batches_shapes_and_infeasible_poses(robot, rng):
     com = np.concatenate([TABLE_I_COM[:2], [[0.0, 0.0, 5.3]]])  # the last one infeasible
     ik = cablesag.inverse_kinematics(robot, com=com.reshape(3, 1, 3), mass=TABLE_I_MASS)

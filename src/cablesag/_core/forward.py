@@ -11,9 +11,14 @@ cable comes from one per-cable function, `point_cable`: given its anchor and B (
 L0, the force on the platform at B, its 3 x 3 world stiffness K_i = -df_i/dB_i, its in-plane
 forces and stiffness (kept to warm-start the next evaluation) and its potential energy, in a
 row of `CABLE_FIELDS` floats. The platform's residual and analytic Jacobian are assembled from
-those rows alone (`assemble`), so that a cable over a swivel pulley (a later step: the free
-span starts at an exit point that moves with B) replaces `point_cable` by its own and keeps
-the rest.
+those rows alone (`assemble`). A cable over a swivel pulley with a vertical axis
+(docs/pulleys.md (b)) has its own per-cable function, `pulley_cable`: its free span starts
+at an exit point that moves with B, its L0 counts from the anchor over the pulley, and its
+row's stiffness holds the pulley's terms; the rest is unchanged. The kernels take the cables'
+fixed ends ``anchors`` as rows (m, 3) of anchors (the point model) or (m, `PULLEY_END_COLS`)
+of anchor, unit entry direction and radius (over pulleys; radius 0: that cable has none),
+and over pulleys a pose's ``forces`` may have `PULLEY_FORCE_ROWS` rows (its cables' wraps,
+free lengths and exit points besides the forces).
 
 The solver of one pose (`solve_pose`): the straight-chord predictor (Levenberg-Marquardt on
 the chords, `straight_chord_fit`), one Newton step of straight elastic cables (`stretched`),
@@ -34,6 +39,7 @@ import math
 import numpy as np
 
 from cablesag._core import geometry as geo
+from cablesag._core import pulleys
 from cablesag._core._jit import jit
 from cablesag._core.cables import CONVERGED, elastic_catenary_forward, end_tensions
 from cablesag._core.linalg import inverse3, lowest_eigenvalue, solve_or_least_squares
@@ -51,7 +57,15 @@ F_ROW, K_ROW = 0, 3
 H_COL, V_COL, TENSION_A_COL, TENSION_B_COL = 12, 13, 14, 15
 X_COL, Z_COL, KHX_COL, KHZ_COL, KVX_COL, KVZ_COL = 16, 17, 18, 19, 20, 21
 ENERGY_COL, ENERGY_SIZE_COL = 22, 23
-CABLE_FIELDS = 24
+# Over a pulley (`pulley_cable`; the point model writes 0 and its anchor): the wrap [rad], the
+# free span's unstrained length [m] and the exit point (3) [m].
+WRAP_COL, L0_FREE_COL, EXIT_COL = 24, 25, 26
+CABLE_FIELDS = 29
+# Columns of a cable's fixed end over pulleys: anchor (3), unit entry direction (3), radius.
+PULLEY_END_COLS = 7
+# Rows of a pose's ``forces`` in `solve_pose`: H, V, tension_A, tension_B, strain, and over
+# pulleys the wrap, L0_free and the exit point (3).
+FORCE_ROWS, PULLEY_FORCE_ROWS = 5, 10
 
 # Globalisation constants.
 ARMIJO = 1e-4  # sufficient decrease of the merit function
@@ -178,7 +192,65 @@ def point_cable(anchor, B, L0, EA, w, prev, warm, tol, max_iter, out):
     out[X_COL], out[Z_COL] = x_b, dz
     out[KHX_COL], out[KHZ_COL], out[KVX_COL], out[KVZ_COL] = khx, khz, kvx, kvz
     out[ENERGY_COL], out[ENERGY_SIZE_COL] = cable_energy(H, V, L0, EA, w, tA, tB)
+    out[WRAP_COL], out[L0_FREE_COL] = 0.0, L0
+    out[EXIT_COL], out[EXIT_COL + 1], out[EXIT_COL + 2] = anchor[0], anchor[1], anchor[2]
     return status == CONVERGED and finite
+
+
+@jit
+def pulley_cable(end, B, L0, EA, w, prev, warm, tol, max_iter, out):
+    """The per-cable function of forward statics for a cable over a swivel pulley with a
+    vertical axis: given its fixed end ``end`` (`PULLEY_END_COLS`: anchor A, entry direction
+    (0, 0, +-1), radius r), B (3,) (world) [m] and L0 from the anchor [m], solve the elastic
+    catenary over the pulley (`pulleys.sagging_forward`, docs/pulleys.md (b)) and write its row
+    ``out`` as `point_cable` does, with the pulley's terms.
+
+    The cable's plane is the vertical plane through A and B, so the world stiffness is the
+    point model's form (`world_force_stiffness`) with x_B, the distance of B from the swivel
+    axis, in place of x_b, the in-plane stiffness d(H, V)/d(x_B, z_B) with the exit point
+    moving, and the horizontal force along h (from the axis towards B) s_x H (s_x = -1 where
+    the free span heads back towards the axis, past 180 degrees of wrap). Its energy is the
+    free span's (heights from the exit point, shifted to the anchor's) plus the arc's strain
+    energy tension_A^2 / (2 EA) times its unstrained length. ``warm``: start from the row
+    ``prev``'s tension at the exit point and wrap. Radius 0 is `point_cable`. Returns whether
+    the forward problem converged."""
+    r = end[6]
+    if r == 0.0:
+        return point_cable(end, B, L0, EA, w, prev, warm, tol, max_iter, out)
+    sigma = 1.0 if end[5] > 0.0 else -1.0
+    dx, dy, dz = B[0] - end[0], B[1] - end[1], B[2] - end[2]
+    x_B = hypot(dx, dy)
+    hx, hy = dx / x_B, dy / x_B
+    T0, t0 = (prev[TENSION_A_COL], prev[WRAP_COL]) if warm else (0.0, 0.0)
+    status, _, t, H, V, tA, L0f, khx, khz, kvx, kvz, _, _ = pulleys.sagging_forward(
+        x_B, dz, sigma, r, L0, EA, w, T0, t0, tol, max_iter
+    )
+    finite = math.isfinite(H + V + tA + L0f + t)
+    if not finite:
+        H, V, tA, L0f, t = 0.0, 0.0, 0.0, 0.0, 0.0
+    khx = khx if math.isfinite(khx) else 0.0
+    khz = khz if math.isfinite(khz) else 0.0
+    kvx = kvx if math.isfinite(kvx) else 0.0
+    kvz = kvz if math.isfinite(kvz) else 0.0
+    ct, st = math.cos(t), math.sin(t)
+    s_x = 1.0 if st >= 0.0 else -1.0
+    Hh = s_x * H
+    world_force_stiffness(Hh, V, s_x * khx, s_x * khz, kvx, kvz, hx, hy, Hh / x_B, out)
+    tB = hypot(H, V)
+    out[H_COL], out[V_COL], out[TENSION_A_COL], out[TENSION_B_COL] = H, V, tA, tB
+    out[X_COL], out[Z_COL] = x_B, dz
+    out[KHX_COL], out[KHZ_COL], out[KVX_COL], out[KVZ_COL] = khx, khz, kvx, kvz
+    energy, size = cable_energy(H, V, L0f, EA, w, tA, hypot(H, V))
+    z_exit = sigma * r * st
+    arc0 = L0 - L0f  # the arc's unstrained length
+    extra = w * L0f * z_exit + tA * tA * arc0 / (2.0 * EA)
+    out[ENERGY_COL], out[ENERGY_SIZE_COL] = energy + extra, size + abs(extra)
+    out[WRAP_COL], out[L0_FREE_COL] = t, L0f
+    k = r * (1.0 - ct)
+    out[EXIT_COL] = end[0] + k * hx
+    out[EXIT_COL + 1] = end[1] + k * hy
+    out[EXIT_COL + 2] = end[2] + z_exit
+    return status == pulleys.OK and finite
 
 
 # ---------------------------------------------------------------------------------------------
@@ -292,8 +364,12 @@ def evaluate(anchors, attachments, c, L0, EA, w, weight, applied, q, prev, warm,
         for j in range(3):
             Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
             B[i, j] = q[j] + Rb[i, j]
-        good = point_cable(anchors[i], B[i], L0[i], EA[i], w[i], prev[i], warm, tol, max_iter,
-                           cables[i])  # fmt: skip
+        if anchors.shape[1] == PULLEY_END_COLS:
+            good = pulley_cable(anchors[i], B[i], L0[i], EA[i], w[i], prev[i], warm, tol,
+                                max_iter, cables[i])  # fmt: skip
+        else:
+            good = point_cable(anchors[i], B[i], L0[i], EA[i], w[i], prev[i], warm, tol,
+                               max_iter, cables[i])  # fmt: skip
         ok = ok and good
     geo.euler_rate_matrix(q[3], q[4], E)
     assemble(cables, Rb, Rc, E, weight, applied, r, J)
@@ -464,15 +540,44 @@ def modified_direction(J, E, grad, step_limit, out, mats6, vecs6):
 
 
 @jit
+def straight_length(end, b):
+    """The straight cable from its fixed end ``end`` (an anchor (3,), or `PULLEY_END_COLS`
+    over a pulley) to B (3-tuple) [m]: its length L [m] (over a pulley the arc of CASPR's
+    construction plus the free chord) and the unit vector from B towards where it leaves for
+    B (the anchor, or the exit point). d L / d B is minus that vector in both cases
+    (docs/pulleys.md); where the construction fails, NaN."""
+    x0, x1, x2 = end[0], end[1], end[2]
+    arc = 0.0
+    if end.shape[0] == PULLEY_END_COLS and end[6] > 0.0:
+        status, _, x, _, arc, _ = pulleys.straight_exit(
+            (end[0], end[1], end[2]), (end[3], end[4], end[5]), end[6], b
+        )
+        x0, x1, x2 = x
+        if status != pulleys.OK:
+            arc = math.nan
+    d0, d1, d2 = x0 - b[0], x1 - b[1], x2 - b[2]
+    s = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    inv = 1.0 / max(s, 1e-300)
+    return arc + s, d0 * inv, d1 * inv, d2 * inv
+
+
+@jit
 def chord_residuals(anchors, attachments, L0, q, R, Rb, u, res):
     """The straight chords at pose q: res = |A_i - B_i| - L0_i (m,) [m] and u_i the unit
-    vectors from B_i to A_i (m, 3), with Rb (m, 3). Returns the cost sum res^2 [m^2]."""
+    vectors from B_i to A_i (m, 3), with Rb (m, 3) (over pulleys, `straight_length` from the
+    anchor over the pulley, u_i towards the exit point). Returns the cost sum res^2 [m^2]."""
     geo.rotation_from_euler(q[3], q[4], q[5], R)
     cost = 0.0
     for i in range(attachments.shape[0]):
         bx, by, bz = attachments[i, 0], attachments[i, 1], attachments[i, 2]
         for j in range(3):
             Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
+        if anchors.shape[1] == PULLEY_END_COLS:
+            b = (q[0] + Rb[i, 0], q[1] + Rb[i, 1], q[2] + Rb[i, 2])
+            L, u[i, 0], u[i, 1], u[i, 2] = straight_length(anchors[i], b)
+            res[i] = L - L0[i]
+            cost += res[i] * res[i]
+            continue
         d0 = anchors[i, 0] - (q[0] + Rb[i, 0])
         d1 = anchors[i, 1] - (q[1] + Rb[i, 1])
         d2 = anchors[i, 2] - (q[2] + Rb[i, 2])
@@ -573,11 +678,15 @@ def stretched(anchors, attachments, c, L0, EA, weight, applied, q, step_limit, w
         bx, by, bz = attachments[i, 0], attachments[i, 1], attachments[i, 2]
         for j in range(3):
             Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
-        d0 = anchors[i, 0] - (q[0] + Rb[i, 0])
-        d1 = anchors[i, 1] - (q[1] + Rb[i, 1])
-        d2 = anchors[i, 2] - (q[2] + Rb[i, 2])
-        L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        u0, u1, u2 = d0 / L, d1 / L, d2 / L
+        if anchors.shape[1] == PULLEY_END_COLS:
+            b = (q[0] + Rb[i, 0], q[1] + Rb[i, 1], q[2] + Rb[i, 2])
+            L, u0, u1, u2 = straight_length(anchors[i], b)
+        else:
+            d0 = anchors[i, 0] - (q[0] + Rb[i, 0])
+            d1 = anchors[i, 1] - (q[1] + Rb[i, 1])
+            d2 = anchors[i, 2] - (q[2] + Rb[i, 2])
+            L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            u0, u1, u2 = d0 / L, d1 / L, d2 / L
         ea_l0 = EA[i] / L0[i]
         T = ea_l0 * (L - L0[i])
         t_l = T / L
@@ -792,7 +901,9 @@ def solve_pose(anchors, attachments, c, L0, EA, w, weight, applied, q0, predict,
 
     Writes ``pose`` (9,): origin, Euler angles (principal range) and centre of mass [m, rad];
     ``forces`` (5, m): H, V, tension_A, tension_B [N] and the strain max(tension_A,
-    tension_B)/EA [-]; ``stiffness`` (6, 6) (`platform_stiffness`); ``reals`` (3,): the
+    tension_B)/EA [-] (over pulleys, with `PULLEY_FORCE_ROWS` rows: also the wrap [rad],
+    L0_free [m] and the exit point (3 rows) [m]); ``stiffness`` (6, 6)
+    (`platform_stiffness`); ``reals`` (3,): the
     scaled residual [-], |force| [N], |moment| [N m]; ``ints`` (2,): the reason and the
     iterations. Returns whether the symmetric stiffness is positive definite (stable)."""
     m = attachments.shape[0]
@@ -820,6 +931,10 @@ def solve_pose(anchors, attachments, c, L0, EA, w, weight, applied, q0, predict,
         tA, tB = cables[i, TENSION_A_COL], cables[i, TENSION_B_COL]
         forces[2, i], forces[3, i] = tA, tB
         forces[4, i] = max(tA, tB) / EA[i]
+        if forces.shape[0] == PULLEY_FORCE_ROWS:
+            forces[5, i], forces[6, i] = cables[i, WRAP_COL], cables[i, L0_FREE_COL]
+            for j in range(3):
+                forces[7 + j, i] = cables[i, EXIT_COL + j]
     reals[RESIDUAL_ROW] = scaled_residual(r, force_scale, moment_scale)
     reals[FORCE_ROW] = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
     reals[MOMENT_ROW] = math.sqrt(r[3] ** 2 + r[4] ** 2 + r[5] ** 2)

@@ -17,6 +17,11 @@ are scaled by the weight, moments by the weight times the platform size. The sol
 pose is compiled (``cablesag._core.forward``); a batch is a loop over poses in chunks on
 threads, and `fk_solver` prepares it for a control loop, warm-started along a trajectory.
 Details: docs/forward-statics.md.
+
+Over swivel pulleys with vertical axes (``robot.pulleys``, docs/pulleys.md (b)) L0 counts
+from the anchor over the pulley, each cable's exit point moves with the equilibrium, and the
+Jacobian keeps the pulley's terms; the predictor fits the straight construction's lengths
+(arc and free chord). A tilted swivel axis is refused.
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cablesag import _batching, geometry
+from cablesag import _batching, geometry, pulleys
 from cablesag._core import forward as core
 from cablesag._sizes import check_forward
 from cablesag._validation import (
@@ -121,9 +126,17 @@ class ForwardStaticsResult:
     stable : ndarray of bool, shape (...)
         The symmetric part of ``stiffness`` is positive definite: a stable equilibrium.
     L0 : ndarray, shape (..., m)
-        The unstrained lengths solved for [m].
+        The unstrained lengths solved for [m] (over a pulley, from the anchor).
     mass : ndarray, shape (...)
         Total moving mass used [kg].
+    exit_points : ndarray, shape (..., m, 3)
+        Where each cable leaves for B [m]: its anchor without a pulley, over a pulley the
+        exit point of the equilibrium.
+    wrap : ndarray, shape (..., m)
+        Wrap angle on the pulley [rad] (0 without one).
+    L0_free : ndarray, shape (..., m)
+        Unstrained length of the free span from the exit point to B [m] (``L0`` without a
+        pulley).
     """
 
     position: FloatArray
@@ -145,6 +158,9 @@ class ForwardStaticsResult:
     stable: NDArray[np.bool_]
     L0: FloatArray
     mass: FloatArray
+    exit_points: FloatArray
+    wrap: FloatArray
+    L0_free: FloatArray
 
     @property
     def success(self) -> bool:
@@ -169,7 +185,7 @@ class ForwardStaticsResult:
 class _Setup:
     """What the core's solver reads of a robot and a load, validated and contiguous."""
 
-    anchors: FloatArray  # (m, 3)
+    anchors: FloatArray  # (m, 3), or over pulleys (m, 7): `pulleys.cable_ends`
     attachments: FloatArray  # (m, 3)
     c: FloatArray  # (3,) centre of mass, platform frame
     EA: FloatArray  # (m,)
@@ -186,7 +202,7 @@ class _Setup:
     def of(cls, robot: Any, mass: FloatArray, applied: FloatArray | None) -> _Setup:
         """For total masses (1 or n,) [kg] and applied wrenches (n, 6) or None."""
         f64 = np.float64
-        anchors = np.ascontiguousarray(robot.anchors, dtype=f64)
+        anchors = pulleys.cable_ends(robot, "forward statics")
         attachments = np.ascontiguousarray(robot.attachments, dtype=f64)
         c = np.ascontiguousarray(robot.com, dtype=f64)
         box = np.ascontiguousarray(_frame_box(robot))
@@ -227,6 +243,11 @@ class _Setup:
             pick(self.force_scale), pick(self.moment_scale),
         )  # fmt: skip
 
+    @property
+    def force_rows(self) -> int:
+        """Rows of a pose's forces in the core's results (with the pulleys' own)."""
+        return core.PULLEY_FORCE_ROWS if self.anchors.shape[1] > 3 else core.FORCE_ROWS
+
     def rows(self, a: int, b: int) -> tuple[FloatArray, ...]:
         """weight, applied, force_scale, moment_scale of poses a:b."""
         rows = _batching.rows
@@ -243,17 +264,17 @@ class _Solved:
     """The core's results of n poses (flat)."""
 
     pose: FloatArray  # (n, 9) origin, Euler angles, centre of mass
-    forces: FloatArray  # (n, 5, m) H, V, tension_A, tension_B, strain
+    forces: FloatArray  # (n, 5, m) H, V, tension_A, tension_B, strain (+ 5 over pulleys)
     stiffness: FloatArray  # (n, 6, 6)
     reals: FloatArray  # (n, 3) residual, |force|, |moment|
     ints: NDArray[np.int64]  # (n, 2) reason, iterations
     stable: NDArray[np.bool_]  # (n,)
 
     @classmethod
-    def empty(cls, n: int, m: int) -> _Solved:
+    def empty(cls, n: int, m: int, rows: int = core.FORCE_ROWS) -> _Solved:
         return cls(
             np.empty((n, 9)),
-            np.empty((n, 5, m)),
+            np.empty((n, rows, m)),
             np.empty((n, 6, 6)),
             np.empty((n, 3)),
             np.empty((n, 2), dtype=np.int64),
@@ -380,7 +401,7 @@ def forward_statics(
     check_choice("predictor", predictor, _PREDICTORS)
     q0 = _initial_guess(robot, n, batch, guess_com, guess_euler)
     setup = _Setup.of(robot, mass_flat, applied_flat)
-    out = _Solved.empty(n, m)
+    out = _Solved.empty(n, m, setup.force_rows)
     predict = predictor == "straight-chords"
     if warm_start and n > 2 and guess_com is None:
         _continuation(setup, L0_flat, q0, predict, tol, max_iter, out)
@@ -437,7 +458,7 @@ def _continuation(
     q_straight = _predict(setup, L0, q0) if predict else np.broadcast_to(q0, (n, 6)).copy()
     first = np.unique(np.r_[np.arange(0, n, stride), n - 1])
     sub = setup.take(first)
-    got = _Solved.empty(len(first), m)
+    got = _Solved.empty(len(first), m, setup.force_rows)
     _solve(sub, np.ascontiguousarray(L0[first]), q_straight[first], False, tol, max_iter, got)
     q1 = got.pose[:, :6]
     pos = np.searchsorted(first, np.arange(n))
@@ -465,7 +486,7 @@ def _result(
         return a.reshape((*batch, *tail))
 
     pose = shape(out.pose, 9)
-    forces = out.forces.reshape(*batch, 5, m)
+    forces = out.forces.reshape(*batch, out.forces.shape[1], m)
     reason = out.ints[:, core.REASON_ROW]
     tA, tB = forces[..., 2, :], forces[..., 3, :]
     fields = dict(
@@ -488,8 +509,26 @@ def _result(
         stable=shape(out.stable),
         L0=shape(L0, m),
         mass=shape(mass),
+        **_pulley_fields(robot, forces, shape(L0, m)),
     )
     return _batching.frozen_result(ForwardStaticsResult, fields)
+
+
+def _pulley_fields(robot: Any, forces: FloatArray, L0: FloatArray) -> dict[str, FloatArray]:
+    """exit_points, wrap and L0_free of forces (..., rows, m) from the core (with the pulleys'
+    rows), or of the point model (the anchors, zeros and L0)."""
+    if forces.shape[-2] == core.PULLEY_FORCE_ROWS:
+        return dict(
+            exit_points=np.moveaxis(forces[..., 7:, :], -2, -1),
+            wrap=forces[..., 5, :],
+            L0_free=forces[..., 6, :],
+        )
+    batch = L0.shape[:-1]
+    return dict(
+        exit_points=np.broadcast_to(robot.anchors, (*batch, *robot.anchors.shape)),
+        wrap=np.zeros(L0.shape),
+        L0_free=L0,
+    )
 
 
 def platform_stiffness(
@@ -614,7 +653,7 @@ class ForwardTracker:
     """
 
     def __init__(self, robot: Any, *, mass: ArrayLike | None = None) -> None:
-        robot.require_point_model("fk_solver")
+        pulleys.cable_ends(robot, "fk_solver")  # (refuses a tilted swivel axis)
         total = total_mass(robot, mass)
         if np.ndim(total) != 0:
             raise ValueError(
@@ -658,7 +697,7 @@ class ForwardTracker:
             lengths = np.array(lengths, dtype=np.float64)
         s = self._setup
         pose = np.empty(9)
-        forces = np.empty((5, self.m))
+        forces = np.empty((s.force_rows, self.m))
         stiffness = np.empty((6, 6))
         reals = np.empty(3)
         ints = np.empty(2, dtype=np.int64)
@@ -695,6 +734,7 @@ class ForwardTracker:
             stable=np.asarray(stable),
             L0=lengths,
             mass=self._mass,
+            **_pulley_fields(self.robot, forces, lengths),
         )
         return _batching.frozen_result(ForwardStaticsResult, fields)
 
@@ -768,7 +808,6 @@ def _batch_scalars(name: str, value: ArrayLike, batch: tuple[int, ...], unit: st
 
 
 def _check_lengths(robot: Any, L0: ArrayLike) -> FloatArray:
-    robot.require_point_model("forward_statics")
     arr = as_float_array("L0", L0, unit="m")
     m = int(np.asarray(robot.anchors).shape[0])
     if arr.ndim == 0 or arr.shape[-1] != m:
