@@ -272,7 +272,7 @@ def exact_analysis(
     else:
         converged, failed, iterations, residual = exact_newton(
             x_b, z_b, h, Rb, w_ext, Q, EA, w, max_iter, H, V, work,
-            (over[0], over[1], over[2], over[6], over[8], over[9], L, over[12]),
+            (anchors, E, r, B, exits, wrap, L, dh),
         )  # fmt: skip
     status, worst, nu_max = exact_forces(
         bounds, converged, H, V, work[6], x_b, w, tmin, tmax, tension_A, tension_B, nu
@@ -319,7 +319,10 @@ def exact_analysis_batch(
     pulley_bad = (-1, -1, 0)
     if over is not None:
         ex, wr, straight, straight_wrap = (
-            np.empty((m, 3)), np.empty(m), np.empty((m, 3)), np.empty(m)
+            np.empty((m, 3)),
+            np.empty(m),
+            np.empty((m, 3)),
+            np.empty(m),
         )
         dh = np.empty((m, 2))
     for k in range(n):

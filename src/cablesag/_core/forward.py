@@ -573,8 +573,8 @@ def chord_residuals(anchors, attachments, L0, q, R, Rb, u, res):
         for j in range(3):
             Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
         if anchors.shape[1] == PULLEY_END_COLS:
-            b = (q[0] + Rb[i, 0], q[1] + Rb[i, 1], q[2] + Rb[i, 2])
-            L, u[i, 0], u[i, 1], u[i, 2] = straight_length(anchors[i], b)
+            at = (q[0] + Rb[i, 0], q[1] + Rb[i, 1], q[2] + Rb[i, 2])
+            L, u[i, 0], u[i, 1], u[i, 2] = straight_length(anchors[i], at)
             res[i] = L - L0[i]
             cost += res[i] * res[i]
             continue
@@ -679,8 +679,8 @@ def stretched(anchors, attachments, c, L0, EA, weight, applied, q, step_limit, w
         for j in range(3):
             Rb[i, j] = R[j, 0] * bx + R[j, 1] * by + R[j, 2] * bz
         if anchors.shape[1] == PULLEY_END_COLS:
-            b = (q[0] + Rb[i, 0], q[1] + Rb[i, 1], q[2] + Rb[i, 2])
-            L, u0, u1, u2 = straight_length(anchors[i], b)
+            at = (q[0] + Rb[i, 0], q[1] + Rb[i, 1], q[2] + Rb[i, 2])
+            L, u0, u1, u2 = straight_length(anchors[i], at)
         else:
             d0 = anchors[i, 0] - (q[0] + Rb[i, 0])
             d1 = anchors[i, 1] - (q[1] + Rb[i, 1])

@@ -730,9 +730,7 @@ def pulley_exact_cable(a, e, r, b, H, EA, w, start):
     dV, dh, _, _ = sagging_exit_dH(a, e, r, b, H, EA, w, c, x, t, V, L0f)
     d0, d1, d2 = b[0] - x[0], b[1] - x[1], b[2] - x[2]
     x_b = hypot(d0, d1)
-    return (
-        OK, x, t, x_b, d2, hypot(x_b, d2), d0 / x_b, d1 / x_b, L0f, V, tA, dV, dh[0], dh[1]
-    )
+    return (OK, x, t, x_b, d2, hypot(x_b, d2), d0 / x_b, d1 / x_b, L0f, V, tA, dV, dh[0], dh[1])
 
 
 @jit

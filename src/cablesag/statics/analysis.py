@@ -777,7 +777,13 @@ def _exact(
         if over_pulleys:
             first, cable, count, slack, (p_pose, p_cable, p_status) = (
                 core_exact.exact_analysis_batch(
-                    method_code, bounds_code, *args, *robot_args, *qp, max_iter, *outputs,
+                    method_code,
+                    bounds_code,
+                    *args,
+                    *robot_args,
+                    *qp,
+                    max_iter,
+                    *outputs,
                     (pulley_e, pulley_r, exits_f[a:b], wrap_f[a:b], B_f[a:b]),
                 )
             )
