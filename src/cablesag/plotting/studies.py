@@ -23,6 +23,7 @@ __all__ = [
     "MODEL_STYLES",
     "plot_payload_study",
     "plot_poses_study",
+    "plot_pulley_study",
     "plot_sagging_robot",
     "plot_trajectory_study",
 ]
@@ -358,4 +359,49 @@ def plot_sagging_robot(
         ax.legend(fontsize=8, loc="upper left")
     sag = "true scale" if sag_scale == 1 else f"sag exaggerated x{sag_scale:g}"
     fig.suptitle(f"{title}\ncables: elastic-catenary profiles, {sag}", fontsize=11)
+    return _save(fig, path)
+
+
+@_styled
+def plot_pulley_study(study: Any, path: str | Path, *, models: Sequence[str] = ()) -> Path:
+    """The pulley study (`cablesag.studies.pulleys`): dX per model at the Table I poses (top)
+    and along the trajectory (bottom), with the pulleys ignored (left: point exit points'
+    lengths drive the robot with pulleys) and modelled (right), on one log scale; the grey
+    band is the range of the cable models' own errors without pulleys (the paper's setting)."""
+    names = list(models) or list(MODEL_STYLES)
+    parts = [p for p in ("poses", "trajectory") if p in study.parts]
+    fig = style.figure(figsize=(12.0, 4.2 * len(parts)))
+    axes = fig.subplots(len(parts), 2, squeeze=False, sharey=True)
+    for row, name in enumerate(parts):
+        part = study.parts[name]
+        poses = name == "poses"
+        x = np.arange(len(part["labels"])) if poses else np.asarray(part["labels"], float)
+        point = np.array([part["point"]["dX"][m] for m in names])
+        low = _log_positive(np.nanmin(point, axis=0))
+        high = _log_positive(np.nanmax(point, axis=0))
+        for col, case in enumerate(("ignored", "modelled")):
+            ax = axes[row, col]
+            ax.fill_between(x, low, high, color="0.85", step="mid" if poses else None,
+                            label="cable models, no pulleys (range)")  # fmt: skip
+            for m in names:
+                st = dict(MODEL_STYLES.get(m, {}))
+                if not poses:
+                    st.pop("marker", None)
+                ax.plot(x, _log_positive(part[case]["dX"][m]), label=MODEL_LABELS.get(m, m), **st)
+            ax.set_yscale("log")
+            ax.set_title(
+                ("Table I poses" if poses else "trajectory")
+                + (": pulleys ignored" if case == "ignored" else ": pulleys modelled")
+            )
+            if poses:
+                ax.set_xticks(x, [str(v) for v in part["labels"]])
+            else:
+                ax.set_xlabel("t [s]")
+            if col == 0:
+                ax.set_ylabel("dX, centre of mass error [m]")
+    axes[0, 1].legend(fontsize="small", loc="lower right")
+    fig.suptitle(
+        f"{study.robot}: error of the platform driven by each model's lengths, the pulleys "
+        "ignored or modelled"
+    )
     return _save(fig, path)

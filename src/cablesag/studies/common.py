@@ -110,6 +110,8 @@ class Evaluation:
         [N, N m] and iteration count.
     reached : dict of ndarray, shape (N, 3)
         Centre of mass reached by the reference robot driven by each row's lengths [m].
+    turned : dict of ndarray, shape (N,)
+        Angle of the rotation from the commanded orientation to the one reached [rad].
     """
 
     com: FloatArray
@@ -124,6 +126,7 @@ class Evaluation:
     reached: dict[str, FloatArray]
     residual: dict[str, FloatArray]
     iterations: dict[str, FloatArray]
+    turned: dict[str, FloatArray] = field(default_factory=dict)
 
 
 def _as_batch(arr: Any, n: int, trailing: tuple[int, ...] = ()) -> FloatArray:
@@ -139,6 +142,7 @@ def evaluate(
     euler: ArrayLike = (0.0, 0.0, 0.0),
     models: Sequence[str] = MODELS,
     method: str | None = None,
+    driven: Any = None,
 ) -> Evaluation:
     """Evaluate every row at a batch of commanded centres of mass.
 
@@ -158,12 +162,16 @@ def evaluate(
         Tension distribution method of ``inverse_kinematics``; default the paper's
         ``"polygon"`` when the robot has two more cables than degrees of freedom, else
         ``"qp"``.
+    driven : Robot, optional
+        The robot the lengths drive (its forward statics is the reality); default ``robot``
+        itself. The pulley study drives the robot with pulleys with the lengths computed on
+        it without them.
 
     Returns
     -------
     Evaluation
     """
-    from cablesag import forward_statics, inverse_kinematics
+    from cablesag import forward_statics, geometry, inverse_kinematics
 
     c = as_float_array("com", com, unit="m")
     require_shape("com", c, (3,), what="x, y, z of the centre of mass")
@@ -212,9 +220,12 @@ def evaluate(
         ok &= feasible
 
     out: dict[str, dict[str, FloatArray]] = {
-        key: {} for key in ("L0", "dL", "dX", "nu_max", "eta_max", "reached", "res", "it")
+        key: {}
+        for key in ("L0", "dL", "dX", "nu_max", "eta_max", "reached", "res", "it", "turned")
     }
     idx = np.flatnonzero(ok)
+    reality = robot if driven is None else driven
+    commanded = geometry.rotation_from_euler(np.broadcast_to(eul, (n, 3)))
     for name in models:
         res = results[name]
         L0 = _as_batch(res.L0, n, (robot.m,))
@@ -223,13 +234,18 @@ def evaluate(
         out["nu_max"][name] = np.array(_as_batch(res.nu_max, n))
         out["eta_max"][name] = np.array(_as_batch(res.eta_max, n))
         reached = np.zeros((n, 3))
+        turned = np.zeros(n)
         residual = np.zeros(n)
         iterations = np.zeros(n)
         if idx.size:
-            fk = forward_statics(robot, L0[idx], mass=m_tot[idx], guess_com=c[idx])
+            fk = forward_statics(reality, L0[idx], mass=m_tot[idx], guess_com=c[idx])
             why = np.broadcast_to(np.asarray(fk.reason, dtype=str), (idx.size,))
             converged = _as_batch(fk.converged, idx.size).astype(bool)
             reached[idx] = _as_batch(fk.com, idx.size, (3,))
+            R = geometry.rotation_from_euler(_as_batch(fk.euler, idx.size, (3,)))
+            # |R - C|_F = 2 sqrt(2) sin(angle / 2), without arccos' loss near 0
+            apart = np.linalg.norm(R - commanded[idx], axis=(-2, -1)) / (2.0 * math.sqrt(2.0))
+            turned[idx] = 2.0 * np.arcsin(np.clip(apart, 0.0, 1.0))
             residual[idx] = _as_batch(fk.residual, idx.size)
             iterations[idx] = _as_batch(fk.iterations, idx.size)
             for j in np.flatnonzero(~converged):
@@ -240,6 +256,7 @@ def evaluate(
                 )
                 ok[k] = False
         out["reached"][name] = reached
+        out["turned"][name] = turned
         out["dX"][name] = np.linalg.norm(reached - c, axis=-1)
         out["res"][name] = residual
         out["it"][name] = iterations
@@ -254,6 +271,7 @@ def evaluate(
         nu_max=out["nu_max"],
         eta_max=out["eta_max"],
         reached=out["reached"],
+        turned=out["turned"],
         residual=out["res"],
         iterations=out["it"],
     )
