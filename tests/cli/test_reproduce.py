@@ -58,6 +58,13 @@ def test_figures_and_report(results):
     assert (results / "workspace.csv").exists()
     assert "valid workspace shrinks" in report
     assert "*Paper:*" in report and "*Ours:*" in report and "*Why:*" in report
+    # The pulley study (CoGiRo on cogiro-pulleys): its table in the report, figure and rows.
+    assert "## Swivel pulleys: what ignoring them costs" in report
+    assert (results / "pulleys.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = _rows(results / "pulleys.csv")
+    assert {r["part"] for r in rows} == {"poses", "trajectory"}
+    assert sorted({r["model"] for r in rows}) == sorted(MODELS)
+    assert all(math.isfinite(float(r["dX_ignored"])) for r in rows)
 
 
 def test_no_plots_and_another_robot(tmp_path):

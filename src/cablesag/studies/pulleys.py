@@ -13,6 +13,8 @@ model and at the Table I poses (210 kg) and along the trajectory study's path (5
 - **point**: the paper's question, for comparison: lengths and reality both without pulleys
   (the poses and trajectory studies' dX).
 
+The trajectory is the trajectory study's path sampled at 2 Hz (`STRIDE`).
+
 Per sample and model: dX, the distance between the commanded centre of mass and the one
 reached [m], and the angle of the orientation reached [rad] (commanded 0), for each case, and
 dL_pulleys = max_i |L0_i(over the pulleys) - L0_i(point exit points)| [m], what the pulleys
@@ -42,6 +44,8 @@ FILES = ("pulleys.csv", "pulleys.png", "pulleys.md")
 CASES = ("point", "ignored", "modelled")
 #: Trajectory samples per batch (one progress step each).
 CHUNK = 32
+#: Every this many samples of the trajectory study's path (10 Hz): 2 Hz, about 180 samples.
+STRIDE = 5
 
 
 @dataclass
@@ -145,7 +149,8 @@ def run_pulley_study(
     out_dir : str, Path or RunFolder, optional
         Where to write `FILES` (None: nothing written).
     quick : bool
-        The trajectory sampled sparsely (for tests).
+        The trajectory sampled at 0.5 Hz (for tests), else at 2 Hz (every `STRIDE`-th
+        sample of the trajectory study's 10 Hz).
     plots : bool
         Write ``pulleys.png``.
     models : tuple of str
@@ -165,13 +170,18 @@ def run_pulley_study(
         )
     study = PulleyStudy(robot=str(real.name))
     trajectory = default_trajectory(real.without_pulleys(), quick=quick)
+    stride = 1 if quick else STRIDE
     parts = {
         "poses": (
             study_points(real, PAPER_POSES),
             study_mass(real, POSES_MASS),
             np.array([f"P{k + 1}" for k in range(len(PAPER_POSES))]),
         ),
-        "trajectory": (trajectory.position, study_mass(real, TRAJECTORY_MASS), trajectory.t),
+        "trajectory": (
+            trajectory.position[::stride],
+            study_mass(real, TRAJECTORY_MASS),
+            trajectory.t[::stride],
+        ),
     }
     total = sum(len(p[0]) for p in parts.values())
     done = 0

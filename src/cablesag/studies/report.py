@@ -527,6 +527,9 @@ def report_markdown(result: Any, robot: Any, out_dir: Path, *, quick: bool = Fal
     calibration = getattr(result, "calibration", None)
     if calibration is not None:
         text.append(calibration.markdown)
+    pulley_study = getattr(result, "pulleys", None)
+    if pulley_study is not None:
+        text.append(pulley_study.markdown)
     text.append(_workspace_section(result, out_dir))
     text.append(_figures_section(out_dir))
     text.append(_failures_section(tables))
@@ -577,6 +580,7 @@ def _figures_section(out_dir: Path) -> str:
         "payload.png": "Payload study (cf. Fig. 4).",
         "poses.png": "Static poses (cf. Table I and Fig. 5).",
         "robot_sag.png": "The robot with its sagging cables (sag exaggerated, see the figure).",
+        "pulleys.png": "Swivel pulleys: each model's error with the pulleys ignored and modelled.",
     }
     for name, caption in captions.items():
         if (out_dir / name).exists():

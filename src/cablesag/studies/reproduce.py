@@ -1,7 +1,8 @@
 """Run every study of the paper on one robot and write the tables, figures and report.
 
 ``reproduce(robot, out_dir)`` writes ``trajectory.csv``, ``payload.csv``, ``poses.csv``, their
-figures, the workspace study's outputs and ``report.md`` (see ``docs/studies.md``), through a
+figures, the calibration, pulley and workspace studies' outputs and ``report.md`` (see
+``docs/studies.md``), through a
 `cablesag.output.RunFolder`: each file atomically, and ``manifest.json`` complete only once
 every study is done. A study added here writes through the same run folder
 (``run.open``, ``run.file``, ``run.write_text``) and adds its file names to `OUTPUTS`.
@@ -22,6 +23,7 @@ from cablesag.studies.calibration import FILES as CALIBRATION_FILES
 from cablesag.studies.common import StudyTable, is_cogiro
 from cablesag.studies.payload import run_payload_study
 from cablesag.studies.poses import pose_table, run_poses_study
+from cablesag.studies.pulleys import FILES as PULLEY_FILES
 from cablesag.studies.trajectory import run_trajectory_study
 from cablesag.studies.workspace import FILES as WORKSPACE_FILES
 
@@ -32,6 +34,7 @@ _LABELS = {
     "payload": "payload (Fig. 4)",
     "poses": "poses (Table I)",
     "workspace": "workspace (Sec. IV)",
+    "pulleys": "swivel pulleys",
     "figures": "figures",
     "report": "report",
 }
@@ -55,6 +58,8 @@ class ReproduceResult:
         What the workspace study returned (None if it did not run).
     calibration : CalibrationStudy or None
         The calibration on the measured Table I poses (CoGiRo only).
+    pulleys : PulleyStudy or None
+        The pulley study (CoGiRo, on ``cogiro-pulleys``, or a robot with pulleys).
     notes : list of str
         What did not run and why.
     """
@@ -66,9 +71,10 @@ class ReproduceResult:
     workspace: Any = None
     notes: list[str] = field(default_factory=list)
     calibration: Any = None
+    pulleys: Any = None
 
 
-STUDIES = ("trajectory", "payload", "poses", "workspace", "figures", "report")
+STUDIES = ("trajectory", "payload", "poses", "pulleys", "workspace", "figures", "report")
 
 #: Every file `reproduce` may write: a rerun into the folder of an earlier run without a
 #: manifest removes them first (with one, the manifest's list).
@@ -79,6 +85,7 @@ OUTPUTS = (
     "poses_table.md",
     *WORKSPACE_FILES,
     *CALIBRATION_FILES,
+    *PULLEY_FILES,
     "trajectory.png",
     "payload.png",
     "poses.png",
@@ -193,6 +200,14 @@ def _run(
             robot, run, plots=plots, poses_nominal=result.tables["poses"]
         )
         result.seconds["calibration"] = time.perf_counter() - start
+    from cablesag.studies.pulleys import pulley_robot, run_pulley_study
+
+    if pulley_robot(robot) is not None:
+        start = time.perf_counter()
+        result.pulleys = run_pulley_study(
+            robot, run, quick=quick, plots=plots, progress=tick("pulleys")
+        )
+        result.seconds["pulleys"] = time.perf_counter() - start
 
     if workspace:
         start = time.perf_counter()
