@@ -103,3 +103,22 @@ def test_bad_mass_is_refused(capsys, lengths):
         "mass is the total moving mass (platform and payload) [kg] and must be >= the "
         "platform's own mass 91.058 kg of robot 'cogiro', got 0.0" in capsys.readouterr().err
     )
+
+
+def test_over_pulleys_the_json_and_table_give_the_exit_points(capsys):
+    robot = cablesag.load_robot("cogiro-pulleys")
+    ik = cablesag.inverse_kinematics(
+        robot, com=COM, mass=MASS, model="elastic-catenary", analysis="exact",
+        nu_warn=math.inf, eta_warn=math.inf,
+    )  # fmt: skip
+    lengths = [f"{v:.17g}" for v in ik.L0]
+    args = ["fk", "--robot", "cogiro-pulleys", "--lengths", *lengths, "--mass", str(MASS)]
+    assert main([*args, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert np.abs(np.array(data["com"]) - COM).max() < 1e-7
+    assert np.abs(np.array(data["exit_points"]) - ik.exit_points).max() < 1e-7
+    assert np.abs(np.array(data["wrap"]) - ik.wrap).max() < 1e-7
+    assert np.abs(np.array(data["L0_free"]) - ik.L0_free).max() < 1e-7
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "where each cable leaves its pulley" in text and "wrap [deg]" in text

@@ -19,6 +19,7 @@ from cablesag.cli._common import (
     robot_from_args,
     table,
 )
+from cablesag.pulleys import has_pulleys
 
 _P1_LENGTHS = ("10.261", "9.604", "9.945", "9.870", "10.226", "9.554", "9.984", "9.913")
 
@@ -37,6 +38,10 @@ def register(subparsers: Any) -> None:
         epilog=epilog(
             "The lengths that hold a pose: 'cablesag ik --com X Y Z --model elastic-catenary "
             "--analysis exact'. Lengths of other models give the pose they would really reach.",
+            "Over swivel pulleys with vertical axes (e.g. --robot cogiro-pulleys) the lengths "
+            "count from the anchors over the pulleys, and the output gives where each cable "
+            "leaves its pulley at the equilibrium (--json: exit_points [m], wrap [rad], "
+            "L0_free [m]).",
             "Exit status: 0 if the equilibrium was found, 1 if not, 2 on bad input.",
             # Table I's P1 (0, 0, 1) with CoGiRo at 210 kg, in hefty-r2's lengths.
             examples=("cablesag fk --mass 210 --lengths " + " ".join(_P1_LENGTHS),),
@@ -78,6 +83,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _as_dict(robot: Any, r: Any) -> dict[str, Any]:
+    over = (
+        {"exit_points": floats(r.exit_points), "wrap": floats(r.wrap), "L0_free": floats(r.L0_free)}
+        if has_pulleys(robot)
+        else {}
+    )
     return {
         "robot": robot.name,
         "converged": bool(r.converged),
@@ -100,6 +110,7 @@ def _as_dict(robot: Any, r: Any) -> dict[str, Any]:
         "strain": floats(r.strain),
         "within_limits": [bool(v) for v in np.asarray(r.within_limits)],
         "stiffness": floats(r.stiffness),
+        **over,
     }
 
 
@@ -136,3 +147,15 @@ def _print_table(robot: Any, r: Any) -> None:
             f"{r.strain[i]:.2e}",
         )
     out.print(cables)
+    if has_pulleys(robot):
+        over = table("over the pulleys: where each cable leaves its pulley")
+        for col in ("cable", "exit point x, y, z [m]", "wrap [deg]", "L0_free [m]"):
+            over.add_column(escape(col), justify="left" if col == "cable" else "right")
+        for i, name in enumerate(robot.cable_names):
+            over.add_row(
+                escape(name),
+                " ".join(f"{v:.6f}" for v in np.asarray(r.exit_points)[i]),
+                f"{np.rad2deg(r.wrap[i]):.4f}",
+                f"{r.L0_free[i]:.6f}",
+            )
+        out.print(over)

@@ -29,7 +29,7 @@ from typing import IO, Any
 
 import numpy as np
 
-from cablesag.output import RunFolder, open_run
+from cablesag.output import open_run
 from cablesag.studies.common import MODELS, ProgressCallback, evaluate, study_mass, study_points
 from cablesag.studies.poses import MASS as POSES_MASS
 from cablesag.studies.poses import PAPER_POSES
