@@ -13,7 +13,7 @@ model and at the Table I poses (210 kg) and along the trajectory study's path (5
 - **point**: the paper's question, for comparison: lengths and reality both without pulleys
   (the poses and trajectory studies' dX).
 
-The trajectory is the trajectory study's path sampled at 2 Hz (`STRIDE`).
+The trajectory is the trajectory study's path and sampling (:mod:`cablesag.studies.trajectory`).
 
 Per sample and model: dX, the distance between the commanded centre of mass and the one
 reached [m], and the angle of the orientation reached [rad] (commanded 0), for each case, and
@@ -44,8 +44,6 @@ FILES = ("pulleys.csv", "pulleys.png", "pulleys.md")
 CASES = ("point", "ignored", "modelled")
 #: Trajectory samples per batch (one progress step each).
 CHUNK = 32
-#: Every this many samples of the trajectory study's path (10 Hz): 2 Hz, about 180 samples.
-STRIDE = 5
 
 
 @dataclass
@@ -149,8 +147,7 @@ def run_pulley_study(
     out_dir : str, Path or RunFolder, optional
         Where to write `FILES` (None: nothing written).
     quick : bool
-        The trajectory sampled at 0.5 Hz (for tests), else at 2 Hz (every `STRIDE`-th
-        sample of the trajectory study's 10 Hz).
+        The trajectory sampled at 0.5 Hz (for tests), else the trajectory study's 10 Hz.
     plots : bool
         Write ``pulleys.png``.
     models : tuple of str
@@ -170,7 +167,6 @@ def run_pulley_study(
         )
     study = PulleyStudy(robot=str(real.name))
     trajectory = default_trajectory(real.without_pulleys(), quick=quick)
-    stride = 1 if quick else STRIDE
     parts = {
         "poses": (
             study_points(real, PAPER_POSES),
@@ -178,9 +174,9 @@ def run_pulley_study(
             np.array([f"P{k + 1}" for k in range(len(PAPER_POSES))]),
         ),
         "trajectory": (
-            trajectory.position[::stride],
+            trajectory.position,
             study_mass(real, TRAJECTORY_MASS),
-            trajectory.t[::stride],
+            trajectory.t,
         ),
     }
     total = sum(len(p[0]) for p in parts.values())
