@@ -366,27 +366,24 @@ def plot_sagging_robot(
 def plot_pulley_study(study: Any, path: str | Path, *, models: Sequence[str] = ()) -> Path:
     """The pulley study (`cablesag.studies.pulleys`): dX per model at the Table I poses (top)
     and along the trajectory (bottom), with the pulleys ignored (left: point exit points'
-    lengths drive the robot with pulleys) and modelled (right), on one log scale; the grey
-    band is the range of the cable models' own errors without pulleys (the paper's setting)."""
+    lengths drive the robot with pulleys) and modelled (right), on one log scale; the faint
+    thin lines are each model's own error without pulleys (the paper's setting)."""
     names = list(models) or list(MODEL_STYLES)
     parts = [p for p in ("poses", "trajectory") if p in study.parts]
-    fig = style.figure(figsize=(12.0, 4.2 * len(parts)))
+    fig = style.figure(figsize=(12.0, 4.0 * len(parts) + 1.2))
     axes = fig.subplots(len(parts), 2, squeeze=False, sharey=True)
     for row, name in enumerate(parts):
         part = study.parts[name]
         poses = name == "poses"
         x = np.arange(len(part["labels"])) if poses else np.asarray(part["labels"], float)
-        point = np.array([part["point"]["dX"][m] for m in names])
-        low = _log_positive(np.nanmin(point, axis=0))
-        high = _log_positive(np.nanmax(point, axis=0))
         for col, case in enumerate(("ignored", "modelled")):
             ax = axes[row, col]
-            ax.fill_between(x, low, high, color="0.85", step="mid" if poses else None,
-                            label="cable models, no pulleys (range)")  # fmt: skip
             for m in names:
                 st = dict(MODEL_STYLES.get(m, {}))
                 if not poses:
                     st.pop("marker", None)
+                faint = {"color": st.get("color"), "lw": 1.0, "alpha": 0.35}
+                ax.plot(x, _log_positive(part["point"]["dX"][m]), **faint)
                 ax.plot(x, _log_positive(part[case]["dX"][m]), label=MODEL_LABELS.get(m, m), **st)
             ax.set_yscale("log")
             ax.set_title(
@@ -399,9 +396,13 @@ def plot_pulley_study(study: Any, path: str | Path, *, models: Sequence[str] = (
                 ax.set_xlabel("t [s]")
             if col == 0:
                 ax.set_ylabel("dX, centre of mass error [m]")
-    axes[0, 1].legend(fontsize="small", loc="lower right")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize="small",
+               title="faint thin lines: the same model without pulleys (the paper's setting); "
+               "below 1e-9 m drawn at 1e-9 m")  # fmt: skip
     fig.suptitle(
         f"{study.robot}: error of the platform driven by each model's lengths, the pulleys "
         "ignored or modelled"
     )
+    fig.subplots_adjust(bottom=0.17)
     return _save(fig, path)
