@@ -65,7 +65,7 @@ def main() -> None:
 
         track = fk_solver(robot, mass=TABLE_I_MASS)
         path = cablesag.inverse_kinematics(
-            robot, com=TABLE_I_COM[0] + np.linspace(0, 1, 1001)[:, None] * [1e0, 0, 0],
+            robot, com=TABLE_I_COM[0] + np.linspace(0.0, 1.0, 1001)[:, None] * [1.0, 0.0, 0.0],
             mass=TABLE_I_MASS, model="elastic-catenary", analysis="exact",
         ).L0  # fmt: skip
         track(path[0])
@@ -74,19 +74,19 @@ def main() -> None:
         def tracked(track=track, path=path, j=j):
             track(path[next(j) % 1001])
 
+        def batch_ik(robot=robot):
+            cablesag.inverse_kinematics(robot, com=TABLE_I_COM, mass=TABLE_I_MASS,
+                                        model="elastic-catenary", analysis="exact")  # fmt: skip
+
+        def batch_fk(robot=robot, L0=ik.L0):
+            cablesag.forward_statics(robot, L0, mass=TABLE_I_MASS)
+
+        few = max(args.repeat // 10, 5)
         rows[name] = {
             "exact IK, one pose": median_time(one_ik, args.repeat),
-            "exact IK, 12 poses (per pose)": median_time(
-                lambda r=robot: cablesag.inverse_kinematics(
-                    r, com=TABLE_I_COM, mass=TABLE_I_MASS, model="elastic-catenary",
-                    analysis="exact",
-                ), max(args.repeat // 10, 5),
-            ) / 12,  # fmt: skip
+            "exact IK, 12 poses (per pose)": median_time(batch_ik, few) / 12,
             "FK, one pose": median_time(one_fk, args.repeat),
-            "FK, 12 poses (per pose)": median_time(
-                lambda r=robot, L0=ik.L0: cablesag.forward_statics(r, L0, mass=TABLE_I_MASS),
-                max(args.repeat // 10, 5),
-            ) / 12,  # fmt: skip
+            "FK, 12 poses (per pose)": median_time(batch_fk, few) / 12,
             "fk_solver, 1 mm steps": median_time(tracked, args.repeat),
         }
     load = os.getloadavg()

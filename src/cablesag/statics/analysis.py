@@ -485,16 +485,8 @@ def _linear(
     and chords (3, n, m) written (flat). Over pulleys, B (..., m, 3) is written too and the
     fields hold ``exit_points`` and ``wrap``."""
     n, m, shape = poses.n, robot.m, poses.shape
-    pulley_e, pulley_r = pulleys.core_arrays(robot)
+    pulley_e, pulley_r, exit_points, wrap, exits_f, wrap_f, B_f = _pulley_outputs(robot, shape, B)
     over_pulleys = pulley_r.size > 0
-    if over_pulleys:
-        assert B is not None
-        exit_points, wrap = np.empty((*shape, m, 3)), np.empty((*shape, m))
-        exits_f, wrap_f = exit_points.reshape(n, m, 3), wrap.reshape(n, m)
-        B_f = B.reshape(n, m, 3)
-    else:
-        exits_f = B_f = _NO_POINTS[m]
-        wrap_f = _NO_WRAP[m]
     forces = np.empty((5, *shape, m))
     codes = np.empty((5, *shape), dtype=np.int64)
     success = np.empty(shape, dtype=bool)
@@ -604,6 +596,27 @@ class _Empty(dict[int, FloatArray]):
 
 _NO_POINTS = _Empty((3,))
 _NO_WRAP = _Empty(())
+
+
+def _pulley_outputs(
+    robot: Any, shape: tuple[int, ...], B: FloatArray | None
+) -> tuple[FloatArray, ...]:
+    """The pulleys as an analysis kernel takes them and its pulley outputs: entry directions,
+    radii (`pulleys.core_arrays`), exit points (..., m, 3) and wraps (..., m) in the batch's
+    shape and their flat views (n, m, 3), (n, m) with B's (n, m, 3); without pulleys the
+    kernels' empty arrays (and the unflattened two are empty too)."""
+    m = robot.m
+    pulley_e, pulley_r = pulleys.core_arrays(robot)
+    if pulley_r.size == 0:
+        points, wraps = _NO_POINTS[m], _NO_WRAP[m]
+        return pulley_e, pulley_r, points, wraps, points, wraps, points
+    assert B is not None
+    n = math.prod(shape)
+    exit_points, wrap = np.empty((*shape, m, 3)), np.empty((*shape, m))
+    return (
+        pulley_e, pulley_r, exit_points, wrap, exit_points.reshape(n, m, 3), wrap.reshape(n, m),
+        B.reshape(n, m, 3),
+    )  # fmt: skip
 
 
 def _pulley_reason(robot: Any, cable: int, flag: int, moved: float) -> str:
@@ -741,13 +754,8 @@ def _exact(
     holds no simplified forces beside its result. Over pulleys, B (..., m, 3) is written too
     and the fields hold ``exit_points`` and ``wrap``."""
     n, m, shape = poses.n, robot.m, poses.shape
-    pulley_e, pulley_r = pulleys.core_arrays(robot)
+    pulley_e, pulley_r, exit_points, wrap, exits_f, wrap_f, B_f = _pulley_outputs(robot, shape, B)
     over_pulleys = pulley_r.size > 0
-    if over_pulleys:
-        assert B is not None
-        exit_points, wrap = np.empty((*shape, m, 3)), np.empty((*shape, m))
-        exits_f, wrap_f = exit_points.reshape(n, m, 3), wrap.reshape(n, m)
-        B_f = B.reshape(n, m, 3)
     bad_pulley = [(n, -1, 0)]
     forces = np.empty((5, *shape, m))
     codes = np.empty((core_exact.CODE_ROWS, *shape), dtype=np.int64)
