@@ -211,7 +211,7 @@ def test_reproduce_rerun_replaces_every_file_of_the_earlier_run(tmp_path, capsys
     written = {f["name"] for f in data["files"]}
     studies = {"trajectory.csv", "payload.csv", "poses.csv", "poses_table.md", "report.md"}
     calibration = {"calibration.csv", "calibration_models.csv", "calibration.md"}
-    assert written == studies | calibration
+    assert written == studies | calibration | {"pulleys.csv", "pulleys.md"}
     assert {p.name for p in out.iterdir()} == written | {MANIFEST, "my-notes.txt"}
     assert "earlier run" not in (out / "report.md").read_text()
     assert data["complete"] is True and data["inputs"]["robot"] == "cogiro"

@@ -3,7 +3,6 @@ the point model left exactly as it was."""
 
 from __future__ import annotations
 
-import re
 import shutil
 from pathlib import Path
 
@@ -385,26 +384,18 @@ def test_bad_caspr_pulleys_are_refused(caroca_copy, old, new, match):
 # The analyses: unchanged without pulleys; those that do not model them yet refuse them
 
 
-def test_analyses_that_do_not_model_pulleys_yet_refuse_them_and_say_what_to_do():
+def test_a_computation_that_does_not_model_pulleys_refuses_them_and_says_what_to_do():
     robot = load_robot("cogiro-pulleys")
-    calls = {
-        "the exact analysis": lambda: cablesag.tension_distribution(
-            robot, com=(0, 0, 1), analysis="exact"
-        ),
-        "the exact analysis (analysis='exact'": lambda: cablesag.inverse_kinematics(
-            robot, com=(0, 0, 1), analysis="exact"
-        ),
-        "forward_statics": lambda: cablesag.forward_statics(robot, np.full(8, 10.0)),
-    }
-    for name, call in calls.items():
-        with pytest.raises(ValueError, match=r"cannot use swivel pulleys yet: robot 'cogiro-pulle"):
-            call()
-        with pytest.raises(ValueError, match=r"pass robot.without_pulleys\(\) to analyse it"):
-            call()
-        with pytest.raises(ValueError, match=re.escape(name)):
-            call()
-    with pytest.raises(ValueError, match=r"the massless and simplified analyses model them"):
-        cablesag.inverse_kinematics(robot, com=(0, 0, 1), analysis="exact")
+    for pattern in (
+        r"the thing cannot use swivel pulleys yet: robot 'cogiro-pulleys' has pulleys on cables",
+        r"pass robot.without_pulleys\(\) to analyse it",
+    ):
+        with pytest.raises(ValueError, match=pattern):
+            robot.require_point_model("the thing")
+    robot.without_pulleys().require_point_model("the thing")
+    robot.with_pulleys(0.0, (0.0, 0.0, 1.0)).require_point_model("the thing")
+    # the analyses, inverse kinematics and forward statics model them now
+    assert cablesag.tension_distribution(robot, com=(0, 0, 1), analysis="exact").feasible
 
 
 def test_without_pulleys_or_with_zero_radii_the_results_are_bit_for_bit_the_point_models():
