@@ -220,7 +220,7 @@ def pulley_cable(end, B, L0, EA, w, prev, warm, tol, max_iter, out):
     sigma = 1.0 if end[5] > 0.0 else -1.0
     dx, dy, dz = B[0] - end[0], B[1] - end[1], B[2] - end[2]
     x_B = hypot(dx, dy)
-    hx, hy = dx / x_B, dy / x_B
+    hx, hy = (dx / x_B, dy / x_B) if x_B > 0.0 else (1.0, 0.0)  # (on the axis: no solution)
     T0, t0 = (prev[TENSION_A_COL], prev[WRAP_COL]) if warm else (0.0, 0.0)
     status, _, t, H, V, tA, L0f, khx, khz, kvx, kvz, _, _ = pulleys.sagging_forward(
         x_B, dz, sigma, r, L0, EA, w, T0, t0, tol, max_iter

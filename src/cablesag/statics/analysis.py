@@ -884,17 +884,28 @@ def exact_reason(
         )
     if status == core_exact.NOT_CONVERGED:
         if codes[core_exact.DETAIL_ROW] == 1:
+            if pulleys.has_pulleys(robot):
+                return (
+                    "the elastic-catenary inverse of a cable, or its exit point over its "
+                    "pulley, did not converge"
+                )
             return "the elastic-catenary inverse of a cable did not converge"
         return (
             f"Newton on the exact equilibrium did not converge in {max_iter} "
             f"iterations (residual {float(reals[core_exact.RESIDUAL_ROW]):.3g} N)"
         )
-    start = linear_reason(
-        "simplified", method, int(codes[core_exact.START_ROW]),
-        int(codes[core_exact.DIST_STATUS_ROW]), int(codes[core_exact.CABLE_ROW]),
-        float(reals[core_exact.VALUE_ROW]), float(reals[core_exact.BOUND_ROW]),
-        int(codes[core_exact.FLAG_ROW]),
-    )  # fmt: skip
+    if int(codes[core_exact.START_ROW]) == core.PULLEY_FAILED:
+        start = _pulley_reason(
+            robot, int(codes[core_exact.CABLE_ROW]), int(codes[core_exact.FLAG_ROW]),
+            float(reals[core_exact.VALUE_ROW]),
+        )  # fmt: skip
+    else:
+        start = linear_reason(
+            "simplified", method, int(codes[core_exact.START_ROW]),
+            int(codes[core_exact.DIST_STATUS_ROW]), int(codes[core_exact.CABLE_ROW]),
+            float(reals[core_exact.VALUE_ROW]), float(reals[core_exact.BOUND_ROW]),
+            int(codes[core_exact.FLAG_ROW]),
+        )  # fmt: skip
     return f"no simplified solution to start from ({start})"
 
 
