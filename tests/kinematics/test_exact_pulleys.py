@@ -58,10 +58,10 @@ def attachment_points(robot, result):
     )
 
 
-def check_cables(robot, ik, B, com):
+def check_cables(robot, ik, B, com, mass=TABLE_I_MASS):
     """The bar's per-cable checks of an exact IK over pulleys (any swivel axis) at the centres
-    of mass com (n, 3), and the platform's balance with MoorPy's forces relative to the
-    weight; returns the worst of each."""
+    of mass com (n, 3) with the total mass [kg], and the platform's balance with MoorPy's
+    forces relative to the weight; returns the worst of each."""
     A, e, r = robot.anchors, robot.pulleys.entry, robot.pulleys.radius
     worst = dict(circle=0.0, plane=0.0, end=0.0, angle=0.0, length=0.0, moorpy=0.0, balance=0.0)
     for k in range(B.shape[0]):
@@ -95,7 +95,7 @@ def check_cables(robot, ik, B, com):
             f = -(ref.H * h + ref.V * Z)
             arm = b - ik.statics.position[k]
             wrench += np.r_[f, np.cross(arm, f)]
-        g = np.array([0.0, 0.0, -TABLE_I_MASS * robot.gravity])
+        g = np.array([0.0, 0.0, -mass * robot.gravity])
         wrench += np.r_[g, np.cross(com[k] - ik.statics.position[k], g)]
         worst["balance"] = max(worst["balance"], float(np.abs(wrench).max()) / -g[2])
     return worst
@@ -224,3 +224,21 @@ def test_the_pulley_cables_world_stiffness_equals_central_differences(robot, exa
                 fd[:, j] = -(plus[:3] - minus[:3]) / (2 * step)
             worst = max(worst, float(np.abs(K - fd).max() / np.abs(K).max()))
     assert worst < 1e-7, worst
+
+
+def test_cables_entering_downwards_and_upwards_solve_both_ways(caspr_models):
+    robot = cablesag.load_robot(
+        caspr_models / "CUCableRobot" / "CUHK_CUCableRobot_cables.xml", EA=1e5, w=0.1
+    )
+    assert set(robot.pulleys.entry[:, 2]) == {1.0, -1.0}
+    position = np.array([[1.49, 0.99, 1.06], [0.9, 1.45, 0.76]])
+    ik = cablesag.inverse_kinematics(robot, position=position, model="elastic-catenary",
+                                     analysis="exact")  # fmt: skip
+    assert ik.feasible.all(), ik.reason
+    worst = check_cables(robot, ik, attachment_points(robot, ik),
+                         ik.statics.position + robot.com, mass=robot.mass)  # fmt: skip
+    assert worst["angle"] < 1e-9 and worst["end"] < 1e-9 and worst["moorpy"] < 1e-9, worst
+    assert worst["circle"] < 1e-9 and worst["balance"] < 1e-6, worst
+    fk = cablesag.forward_statics(robot, ik.L0)
+    assert fk.converged.all() and np.abs(fk.position - position).max() < 1e-7
+    np.testing.assert_allclose(fk.exit_points, ik.exit_points, rtol=0, atol=1e-7)
