@@ -211,7 +211,9 @@ def pulley_cable(end, B, L0, EA, w, prev, warm, tol, max_iter, out):
     moving, and the horizontal force along h (from the axis towards B) s_x H (s_x = -1 where
     the free span heads back towards the axis, past 180 degrees of wrap). Its energy is the
     free span's (heights from the exit point, shifted to the anchor's) plus the arc's strain
-    energy tension_A^2 / (2 EA) times its unstrained length. ``warm``: start from the row
+    energy tension_A^2 / (2 EA) times its unstrained length: with the arc's weight neglected
+    the model has no exact potential, and this one's gradient is the force to order w r
+    (5e-5 of it on CoGiRo), enough for the line search. ``warm``: start from the row
     ``prev``'s tension at the exit point and wrap. Radius 0 is `point_cable`. Returns whether
     the forward problem converged."""
     r = end[6]

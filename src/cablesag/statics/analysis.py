@@ -149,8 +149,9 @@ class StaticsResult:
     exit_points : ndarray, shape (..., m, 3)
         Where each cable leaves for B [m]: its anchor without a pulley; over a pulley, the
         analysis' own exit point (massless: CASPR's straight construction; simplified: where
-        eq. 20's cable, weight w L, leaves along the circle's tangent; at a pose where the
-        analysis failed, the straight construction's).
+        eq. 20's cable, weight w L, leaves along the circle's tangent; exact: where the
+        elastic catenary does; at a pose where the analysis failed, the straight
+        construction's, or for the exact analysis whose Newton failed its last iterate's).
     wrap : ndarray, shape (..., m)
         Wrap angle on the pulley from the anchor to the exit point [rad] (0 without one).
     """
