@@ -209,15 +209,7 @@ def test_ik_solver_refuses_bad_options_and_input(robot):
         solve(com=("a", 0.0, 1.0))
 
 
-def test_exact_analysis_and_fk_solver_refuse_pulleys_until_modelled():
-    pulleys = cablesag.load_robot("cogiro-pulleys")
-    with pytest.raises(ValueError, match="pulley"):
-        cablesag.fk_solver(pulleys)
-    with pytest.raises(ValueError, match=r"exact analysis.*pulley"):
-        cablesag.ik_solver(pulleys, analysis="exact")
-
-
-@pytest.mark.parametrize("analysis", ["massless", "simplified"])
+@pytest.mark.parametrize("analysis", ["massless", "simplified", "exact"])
 def test_ik_solver_over_pulleys_equals_inverse_kinematics(analysis):
     """Over swivel pulleys: the same exit points, wrap angles, free and whole lengths."""
     robot = cablesag.load_robot("cogiro-pulleys")

@@ -912,8 +912,7 @@ class InverseKinematicsSolver:
     space is its own); for parallel solves, use one solver per thread. A call allocates its
     result and nothing else. Two cases run `inverse_kinematics`' own path per call instead of
     the one-pose kernel (the same results, at its cost): the QP method (DAQP runs in Python)
-    and a robot with swivel pulleys (the massless and simplified analyses; the exact analysis
-    does not model pulleys yet and is refused when the solver is made).
+    and a robot with swivel pulleys (every analysis).
     """
 
     def __init__(
@@ -923,11 +922,6 @@ class InverseKinematicsSolver:
         check_choice("model", model, (*cables.MODEL_NAMES, "all"))
         static_analysis.check_options(analysis, method, "H")
         over_pulleys = pulleys.has_pulleys(robot)
-        if over_pulleys and analysis == "exact":
-            robot.require_point_model(
-                "the exact analysis (analysis='exact'; the massless and simplified analyses "
-                "model them)"
-            )
         self.robot = robot
         self.model, self.analysis, self.method = model, analysis, method
         # over pulleys (and for the QP method) each call is inverse_kinematics' own path
