@@ -457,24 +457,29 @@ def _anchors_as_exits(robot: Any, shape: tuple[int, ...]) -> tuple[FloatArray, F
     return np.broadcast_to(robot.anchors, (*shape, m, 3)), np.zeros((*shape, m))
 
 
-def _raise_on_pulley(
-    robot: Any, shape: tuple[int, ...], bad: tuple[int, int, int], B: FloatArray
+def _raise_on_failures(
+    robot: Any,
+    shape: tuple[int, ...],
+    bad: list[tuple[int, int]],
+    bad_pulley: list[tuple[int, int, int]],
+    B: FloatArray,
 ) -> None:
-    """Refuse the first pose (pose, cable, status) whose straight construction over a pulley
-    failed (B (n, m, 3) the attachment points); nothing if the pose is n (none)."""
-    first, cable, status = bad
-    if first < len(B):
+    """Refuse the first pose whose straight construction over a pulley failed (``bad_pulley``:
+    (pose, cable, status) per chunk; B (n, m, 3) the attachment points), then the first whose
+    B lies on its exit point (``bad``: (pose, cable)); a pose n (the batch's size) is none."""
+    n = math.prod(shape)
+    first, cable, status = min(bad_pulley)
+    if first < n:
         index = np.unravel_index(first, shape) if shape else ()
         raise ValueError(
             pulleys.exit_failure_message(
                 robot, cable, status, B[first, cable], tuple(int(i) for i in index)
             )
         )
-
-
-def _raise_on_exit_point(robot: Any, shape: tuple[int, ...], pose: int, cable: int) -> None:
-    index = np.unravel_index(pose, shape) if shape else ()
-    raise ValueError(on_exit_point_message(robot, cable, tuple(int(i) for i in index)))
+    first, cable = min(bad)
+    if first < n:
+        index = np.unravel_index(first, shape) if shape else ()
+        raise ValueError(on_exit_point_message(robot, cable, tuple(int(i) for i in index)))
 
 
 def _linear(
@@ -532,11 +537,7 @@ def _linear(
 
     # DAQP runs one pose at a time in Python: threads would only contend for the GIL.
     _batching.run_chunks(part, n, threads=method != "qp")
-    if over_pulleys:
-        _raise_on_pulley(robot, shape, min(bad_pulley), B_f)
-    first, cable = min(bad)
-    if first < n:
-        _raise_on_exit_point(robot, poses.shape, first, cable)
+    _raise_on_failures(robot, shape, bad, bad_pulley, B_f)
     status = codes[core.STATUS_ROW]
     H, V = forces[core.H_ROW], forces[core.V_ROW]
     tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
@@ -814,11 +815,7 @@ def _exact(
         nonpositive.append(slack)
 
     _batching.run_chunks(part, n, threads=method != "qp")
-    if over_pulleys:
-        _raise_on_pulley(robot, shape, min(bad_pulley), B_f)
-    first, cable = min(bad)
-    if first < n:
-        _raise_on_exit_point(robot, poses.shape, first, cable)
+    _raise_on_failures(robot, shape, bad, bad_pulley, B_f)
     status = codes[core_exact.STATUS_ROW]
     H, V = forces[core.H_ROW], forces[core.V_ROW]
     tension_B = forces[core.TENSION_B_ROW]
