@@ -33,7 +33,7 @@ from scipy.optimize import fsolve, least_squares
 
 import cablesag
 from cablesag import cables, geometry
-from cablesag.kinematics.forward import forward_statics, workspace_centre
+from cablesag.kinematics.forward import forward_statics, predicted_pose, workspace_centre
 from cablesag.trajectories import through_waypoints
 from timing import best_of
 
@@ -91,13 +91,7 @@ def baseline(robot, L0, q0, solver: str) -> tuple[np.ndarray, np.ndarray, int]:
 def straight_chord_guess(robot, L0) -> np.ndarray:
     """The initial guess cablesag starts from by default, for the baselines: the straight-chord
     fit from the workspace centre, stretched by one Newton step of straight elastic cables."""
-    from cablesag.kinematics.forward import _Equations, _frame_box, _straight_cable_pose
-
-    centre = np.broadcast_to(np.r_[workspace_centre(robot), 0.0, 0.0, 0.0], (len(L0), 6))
-    q = _straight_cable_pose(robot, L0, centre.copy())
-    box = _frame_box(robot)
-    eqs = _Equations(robot, np.full(len(L0), MASS), None, np.asarray(L0, dtype=float))
-    return eqs.stretched(q, 0.25 * float(np.max(box[1] - box[0])))
+    return predicted_pose(robot, L0, mass=MASS)
 
 
 def convergence_study(robot, n: int, rng: np.random.Generator) -> None:

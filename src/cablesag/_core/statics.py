@@ -187,6 +187,17 @@ def linear_analysis(
 
 
 @jit
+def within_band(tension_A, tension_B, low, high):
+    """Whether both end tensions (m,) [N] of each cable lie in its band [low, high] (m,) [N]
+    (False where a tension is NaN): one pose's `Robot.within_limits`, (m,) bool."""
+    out = np.empty(tension_A.shape[0], dtype=np.bool_)
+    for i in range(out.shape[0]):
+        a, b = tension_A[i], tension_B[i]
+        out[i] = a >= low[i] and b >= low[i] and a <= high[i] and b <= high[i]
+    return out
+
+
+@jit
 def validity_nu(w, x_b, H, nu):
     """The validity indicator nu = w x_b / H (eq. 21) of each cable, written into nu (m,) [-],
     and its largest value (eq. 35; NaN spreads, as numpy's max)."""

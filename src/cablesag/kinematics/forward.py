@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cablesag import _batching, geometry, pulleys
 from cablesag._core import forward as core
+from cablesag._core import statics as core_statics
 from cablesag._sizes import check_forward
 from cablesag._validation import (
     FloatArray,
@@ -45,6 +46,7 @@ from cablesag._validation import (
     require_shape,
     total_mass,
 )
+from cablesag.robot.description import limit_band
 
 __all__ = [
     "REASONS",
@@ -673,6 +675,11 @@ class ForwardTracker:
         self._reasons = tuple(np.asarray(name) for name in REASONS)
         for a in self._reasons:
             a.setflags(write=False)
+        self._band = limit_band(robot.tension_min, robot.tension_max)
+        # the point model's exit points and wraps, shared by the results (read-only)
+        self._exit_points = robot.anchors
+        self._no_wrap = np.zeros(self.m)
+        self._no_wrap.setflags(write=False)
 
     @property
     def mass(self) -> float:
@@ -729,13 +736,16 @@ class ForwardTracker:
             tension_A=tA,
             tension_B=tB,
             strain=forces[4],
-            within_limits=self.robot.within_limits(tA, tB),
+            within_limits=core_statics.within_band(tA, tB, *self._band),
             stiffness=stiffness,
             stable=np.asarray(stable),
             L0=lengths,
             mass=self._mass,
-            **_pulley_fields(self.robot, forces, lengths),
         )
+        if forces.shape[0] == core.PULLEY_FORCE_ROWS:
+            fields.update(_pulley_fields(self.robot, forces, lengths))
+        else:
+            fields.update(exit_points=self._exit_points, wrap=self._no_wrap, L0_free=lengths)
         return _batching.frozen_result(ForwardStaticsResult, fields)
 
 

@@ -57,9 +57,7 @@ def tensions_within_limits(
         ``tension_min <= tension_A, tension_B <= tension_max``, to `LIMITS_RTOL` of
         ``tension_max`` (rounding); False where a tension is NaN.
     """
-    high = np.asarray(tension_max, dtype=np.float64)
-    slack = LIMITS_RTOL * high
-    low, high = np.asarray(tension_min, dtype=np.float64) - slack, high + slack
+    low, high = limit_band(tension_min, tension_max)
     tA = np.asarray(tension_A, dtype=np.float64)
     tB = np.asarray(tension_B, dtype=np.float64)
     inside = tA >= low
@@ -67,6 +65,16 @@ def tensions_within_limits(
     inside &= tA <= high
     inside &= tB <= high
     return inside
+
+
+def limit_band(
+    tension_min: ArrayLike, tension_max: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The band (low, high) (m,) [N] that `tensions_within_limits` accepts: the limits widened
+    by `LIMITS_RTOL` of ``tension_max`` (internal interface: a one-pose solver precomputes it)."""
+    high = np.asarray(tension_max, dtype=np.float64)
+    slack = LIMITS_RTOL * high
+    return np.asarray(tension_min, dtype=np.float64) - slack, high + slack
 
 
 class RobotFieldError(ValueError):
