@@ -18,7 +18,6 @@ What is timed, in the same run, on CoGiRo:
 from __future__ import annotations
 
 import math
-import time
 import warnings
 
 import numpy as np
@@ -27,6 +26,7 @@ from scipy.optimize import least_squares
 import cablesag
 from cablesag.calibration import CalibrationWarning, read_measurements
 from cablesag.studies.calibration import table1_measurements_file
+from timing import best_of
 
 QUIET = {"nu_warn": math.inf, "eta_warn": math.inf}
 
@@ -70,17 +70,17 @@ def fd_baseline(robot, L0, measured, mass, params, guess):
     return float(robot.EA[0]) * (1.0 + res.x[0]), res.nfev + res.njev * n
 
 
-def timed(fn):
-    t0 = time.perf_counter()
+def timed(fn, repeat=3):
+    """The result of ``fn()`` (a first call that compiles what it needs) and the best wall
+    time [s] of ``repeat`` further calls."""
     out = fn()
-    return time.perf_counter() - t0, out
+    return best_of(fn, repeat), out
 
 
 def main() -> None:
     robot = cablesag.load_robot("cogiro")
     meas = read_measurements(table1_measurements_file(), robot)
     args = meas.arguments()
-    cablesag.calibrate(robot, **args, cross_validate=False)  # first call: compile, caches
     t1, r1 = timed(lambda: cablesag.calibrate(robot, **args, cross_validate=False))
     t2, r2 = timed(lambda: cablesag.calibrate(robot, **args))
     tb, (EA_b, nfk_b) = timed(
