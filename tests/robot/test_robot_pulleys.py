@@ -381,7 +381,7 @@ def test_bad_caspr_pulleys_are_refused(caroca_copy, old, new, match):
 
 
 # ----------------------------------------------------------------------------------------------
-# The analyses: unchanged without pulleys; those that do not model them yet refuse them
+# The analyses: unchanged without pulleys; a computation that does not model them refuses them
 
 
 def test_a_computation_that_does_not_model_pulleys_refuses_them_and_says_what_to_do():

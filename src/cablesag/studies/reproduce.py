@@ -243,7 +243,9 @@ def _run(
     start = time.perf_counter()
     result.speed = run_speed_study(robot, quick=quick)
     if result.speed is None:
-        result.notes.append("no speed study: the exact analysis does not model pulleys yet")
+        result.notes.append(
+            "no speed study: it times the one-pose kernel, which serves robots without pulleys"
+        )
     result.seconds["speed"] = time.perf_counter() - start
 
     from cablesag.studies.report import report_markdown

@@ -54,7 +54,8 @@ class SpeedStudy:
 def run_speed_study(robot: Any, *, quick: bool = False, seed: int = 0) -> SpeedStudy | None:
     """Time `ik_solver` one pose at a time, hefty-r2 simplified and elastic-catenary exact, on
     random poses in the middle half of the robot's bounds box at twice the platform's mass.
-    None for a robot with pulleys (the exact analysis does not model them yet)."""
+    None for a robot with pulleys (their prepared solvers take `inverse_kinematics`' path, not
+    the one-pose kernel this times)."""
     import cablesag
 
     if pulleys.has_pulleys(robot):
