@@ -7,6 +7,8 @@ one-pose kernel the prepared solver runs); the exact analysis' forces against Mo
 
 from __future__ import annotations
 
+import copy
+import pickle
 import threading
 
 import numpy as np
@@ -16,7 +18,11 @@ from scipy.spatial.transform import Rotation
 import cablesag
 from cablesag import cables
 from cablesag.kinematics.forward import forward_statics
-from cablesag.kinematics.inverse import InverseKinematicsSet, inverse_kinematics
+from cablesag.kinematics.inverse import (
+    InverseKinematicsResult,
+    InverseKinematicsSet,
+    inverse_kinematics,
+)
 from references.moorpy_ref import moorpy_forward_batch
 
 MASS = 210.0  # [kg]
@@ -133,6 +139,31 @@ def test_results_are_their_own(robot):
     solve(com=(2.0, 1.0, 2.0), mass=MASS)
     for name in first:
         np.testing.assert_array_equal(first[name].L0, kept[name])
+
+
+def test_results_pickle_copy_and_print_as_inverse_kinematics_results(robot):
+    """A prepared result pickles, copies and prints as a plain result with the same fields,
+    its statics included, whether they were read before or not."""
+    solve = cablesag.ik_solver(robot, model="all", analysis="exact")
+    for read_first in (False, True):
+        got = solve(com=(1.0, -0.5, 1.2), mass=MASS)
+        for name in got:
+            if read_first:
+                assert got[name].statics.analysis == got[name].analysis
+            for result in (pickle.loads(pickle.dumps(got[name])), copy.deepcopy(got[name])):
+                assert type(result) is InverseKinematicsResult
+                assert_identical(result, got[name])
+                assert_identical(result.statics, got[name].statics)
+            assert repr(got[name]).startswith("InverseKinematicsResult(model=")
+    # the models fed by one analysis share its statics, as the batch's results do
+    assert got["hefty-r2"].statics is got["catenary"].statics
+
+
+def assert_identical(a, b):
+    """Two dataclass results with equal fields, bit for bit (the nested statics aside)."""
+    for name in type(b).__dataclass_fields__:
+        if name != "statics":
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
 
 
 def test_exact_forces_balance_the_platform_by_moorpy(robot):

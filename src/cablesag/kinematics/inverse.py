@@ -40,7 +40,7 @@ import functools
 import math
 import threading
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -771,18 +771,11 @@ class _OnePose:
             raise ValueError(on_exit_point_message(self.robot, int(first), ()))
         if nonpositive:
             return None
-        geometry = {
-            "position": scalars[:3], "euler": pose[core.EULER : core.EULER + 3], "x_b": rows[0],
-            "z_b": rows[1], "L": rows[2],
-        }  # fmt: skip
-        statics = {
-            a: self._statics(a, i, rows, scalars, ints, geometry, max_iter)
-            for a, i in self.analyses
-        }
+        outcomes = {a: self._outcome(a, i, rows, scalars, ints, max_iter) for a, i in self.analyses}
+        statics = _DeferredStatics(self, rows, scalars, ints, pose, max_iter)
         results = {}
         for j, (name, a, r, nu, nu_max, eta_max) in enumerate(self.models):
-            st = statics[a]
-            feasible, reason = st.feasible, st.reason
+            H, feasible, reason = outcomes[a]
             if not every and feasible:
                 status = ints[core.STATUS :].reshape(self.k, self.m)[j]
                 failed = np.flatnonzero(status != cables.CONVERGED)
@@ -793,8 +786,7 @@ class _OnePose:
                     )
                     feasible, reason = _FALSE, _constant(why)
             L0 = rows[r]
-            results[name] = _batching.frozen_result(
-                InverseKinematicsResult,
+            results[name] = _one_pose_result(
                 {
                     "model": name,
                     "analysis": a,
@@ -802,7 +794,7 @@ class _OnePose:
                     "exit_points": self.exit_points,
                     "wrap": self.wrap,
                     "L0_free": L0,
-                    "H": st.H,
+                    "H": H,
                     "V": rows[r + 1],
                     "tension_A": rows[r + 2],
                     "tension_B": rows[r + 3],
@@ -812,10 +804,26 @@ class _OnePose:
                     "eta_max": scalars[eta_max, ...],
                     "feasible": feasible,
                     "reason": reason,
-                    "statics": st,
                 },
+                functools.partial(statics.of, a),
             )
         return results
+
+    def _outcome(
+        self, analysis: str, i: int, rows: FloatArray, scalars: FloatArray, ints: np.ndarray,
+        max_iter: int,
+    ) -> tuple[FloatArray, np.ndarray, np.ndarray]:  # fmt: skip
+        """What a model's result needs of analysis ``analysis`` (its index i) at the pose: H,
+        feasible and the reason (the rest of its `StaticsResult` is built when first read)."""
+        f = core.FORCES_ROW + 5 * i
+        H = rows[f + static_core.H_ROW]
+        code = ints.item(exact_core.CODE_ROWS * i + exact_core.STATUS_ROW)
+        if code == static_core.OK:
+            return H, _TRUE, _NO_REASON
+        tension_B = rows[f + static_core.TENSION_B_ROW]
+        bounded = tension_B if self.templates[analysis]["bounds"] != "H" else H
+        reason = self._reason(analysis, code, i, scalars, ints, bounded, max_iter)
+        return H, _FALSE, _constant(reason)
 
     def _statics(
         self,
@@ -878,6 +886,66 @@ class _OnePose:
             int(ints[c + exact_core.CABLE_ROW]), float(scalars[r + exact_core.VALUE_ROW]),
             float(scalars[r + exact_core.BOUND_ROW]), int(ints[c + exact_core.FLAG_ROW]),
         )  # fmt: skip
+
+
+class _DeferredStatics:
+    """The `StaticsResult` of each analysis of one solved pose, built when a result's
+    ``statics`` is first read (from the pose's own output arrays, which nothing writes again;
+    two threads reading at once may build it twice, with the same numbers)."""
+
+    def __init__(
+        self, one: _OnePose, rows: FloatArray, scalars: FloatArray, ints: np.ndarray,
+        pose: FloatArray, max_iter: int,
+    ) -> None:  # fmt: skip
+        self._args = (one, rows, scalars, ints, pose, max_iter)
+        self._made: dict[str, StaticsResult] = {}
+        self._geometry: dict[str, FloatArray] | None = None
+
+    def of(self, analysis: str) -> StaticsResult:
+        made = self._made.get(analysis)
+        if made is None:
+            one, rows, scalars, ints, pose, max_iter = self._args
+            if self._geometry is None:
+                self._geometry = {
+                    "position": scalars[:3], "euler": pose[core.EULER : core.EULER + 3],
+                    "x_b": rows[0], "z_b": rows[1], "L": rows[2],
+                }  # fmt: skip
+            made = one._statics(
+                analysis, _ANALYSIS_INDEX[analysis], rows, scalars, ints, self._geometry, max_iter
+            )
+            self._made[analysis] = made
+        return made
+
+
+class _OnePoseResult(InverseKinematicsResult):
+    """An `InverseKinematicsResult` of the one-pose kernel: the same fields, with ``statics``
+    built when first read (a control loop seldom reads it, and building it costs a few
+    microseconds a call)."""
+
+    _statics_of: Callable[[], StaticsResult]
+
+    @functools.cached_property
+    def statics(self) -> StaticsResult:
+        return self._statics_of()
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickled and copied as the plain result, statics built (the builder holds a lock)
+        names = InverseKinematicsResult.__dataclass_fields__
+        fields = {name: getattr(self, name) for name in names}
+        return _batching.frozen_result, (InverseKinematicsResult, fields)
+
+
+# printed as what it is to a user (the dataclass repr names the class by its qualname)
+_OnePoseResult.__qualname__ = InverseKinematicsResult.__qualname__
+
+
+def _one_pose_result(
+    fields: dict[str, Any], statics_of: Callable[[], StaticsResult]
+) -> InverseKinematicsResult:
+    """A `_OnePoseResult` of every field but ``statics``, which ``statics_of()`` builds."""
+    result = object.__new__(_OnePoseResult)
+    result.__dict__.update(fields, _statics_of=statics_of)
+    return result
 
 
 #: how many robots and options `inverse_kinematics` keeps laid out for its one-pose path
