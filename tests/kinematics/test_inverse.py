@@ -319,7 +319,8 @@ def test_memory_beyond_the_result_does_not_grow_with_the_batch(robot, monkeypatc
     monkeypatch.setattr(inverse, "IK_BLOCK", 1000)
     monkeypatch.setattr(_batching, "CHUNK", 1000)
     coms = np.random.default_rng(4).uniform([-4.0, -3.0, 0.3], [4.0, 3.0, 2.5], (20_000, 3))
-    inverse_kinematics(robot, com=coms[:5], mass=MASS, analysis=analysis)  # compiled, warm
+    # the same call first: whatever it compiles (on a cold cache) is not traced below
+    inverse_kinematics(robot, com=coms, mass=MASS, analysis=analysis)
     tracemalloc.start()
     try:
         r = inverse_kinematics(robot, com=coms, mass=MASS, analysis=analysis)
