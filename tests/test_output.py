@@ -234,6 +234,8 @@ def test_ctrl_c_ends_reproduce_in_one_line_with_an_incomplete_manifest(tmp_path)
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # a run started in the background by a shell inherits an ignored SIGINT: restore it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         deadline = time.monotonic() + 120
