@@ -538,14 +538,6 @@ def _linear(
     # DAQP runs one pose at a time in Python: threads would only contend for the GIL.
     _batching.run_chunks(part, n, threads=method != "qp")
     _raise_on_failures(robot, shape, bad, bad_pulley, B_f)
-    status = codes[core.STATUS_ROW]
-    H, V = forces[core.H_ROW], forces[core.V_ROW]
-    tension_A, tension_B = forces[core.TENSION_A_ROW], forces[core.TENSION_B_ROW]
-    if analysis == "massless":
-        bounded, bounds_name = tension_B, "tension"
-    else:
-        bounded = H if bounds == "H" else tension_B
-        bounds_name = bounds
     # The reasons of the failed poses, in words ("" elsewhere).
     reason = np.full(shape, "", dtype=object) if sum(failed) else np.zeros(shape, dtype="<U1")
     text = reason.reshape(n)
@@ -568,26 +560,60 @@ def _linear(
             float(reals_f[core.BOUND_ROW, i]),
             int(codes_f[core.FLAG_ROW, i]),
         )
+    return _fields(
+        robot, analysis, bounds, forces, codes[core.STATUS_ROW], codes[core.ITERATIONS_ROW],
+        reals, success, reason, sum(failed) == 0, sum(nonpositive) == 0,
+        (exit_points, wrap) if over_pulleys else None,
+    )  # fmt: skip
+
+
+def _bounded(analysis: str, bounds: str, forces: FloatArray) -> tuple[FloatArray, str]:
+    """The forces an analysis bounds, from its forces (5, ..., m) [N]: the tension at B for
+    the massless one ("tension"), else eq. 24's H or the tension at B as ``bounds`` says."""
+    tension_B = forces[core.TENSION_B_ROW]
+    if analysis == "massless":
+        return tension_B, "tension"
+    return (forces[core.H_ROW] if bounds == "H" else tension_B), bounds
+
+
+def _fields(
+    robot: Any,
+    analysis: str,
+    bounds: str,
+    forces: FloatArray,
+    status: np.ndarray,
+    iterations: np.ndarray,
+    reals: FloatArray,
+    success: np.ndarray,
+    reason: np.ndarray,
+    every_feasible: bool,
+    positive_forces: bool,
+    pulley: tuple[FloatArray, FloatArray] | None,
+) -> dict[str, Any]:
+    """One analysis' result fields in the poses' shape from the core's outputs: forces (5,
+    ..., m) (`core.H_ROW` ...), reals (4, ...) (the same rows in the linear and exact
+    kernels), and over pulleys its exit points and wraps."""
+    bounded, bounds_name = _bounded(analysis, bounds, forces)
     return dict(
         analysis=analysis,
         bounds=bounds_name,
-        H=H,
-        V=V,
-        tension_B=tension_B,
-        tension_A=tension_A,
+        H=forces[core.H_ROW],
+        V=forces[core.V_ROW],
+        tension_B=forces[core.TENSION_B_ROW],
+        tension_A=forces[core.TENSION_A_ROW],
         bounded=bounded,
         lower=robot.tension_min,
         upper=robot.tension_max,
         success=success,
         status=status,
         reason=reason,
-        iterations=codes[core.ITERATIONS_ROW],
+        iterations=iterations,
         residual=reals[core.RESIDUAL_ROW],
-        every_feasible=sum(failed) == 0,
-        positive_forces=sum(nonpositive) == 0,
+        every_feasible=every_feasible,
+        positive_forces=positive_forces,
         nu=forces[core.NU_ROW],
         nu_max=reals[core.NU_MAX_ROW],
-        **({"exit_points": exit_points, "wrap": wrap} if over_pulleys else {}),
+        **({"exit_points": pulley[0], "wrap": pulley[1]} if pulley is not None else {}),
     )
 
 
@@ -817,37 +843,20 @@ def _exact(
     _batching.run_chunks(part, n, threads=method != "qp")
     _raise_on_failures(robot, shape, bad, bad_pulley, B_f)
     status = codes[core_exact.STATUS_ROW]
-    H, V = forces[core.H_ROW], forces[core.V_ROW]
-    tension_B = forces[core.TENSION_B_ROW]
-    bounded = H if bounds == "H" else tension_B
+    bounded = _bounded("exact", bounds, forces)[0]
     reason = np.full(shape, "", dtype=object) if sum(failed) else np.zeros(shape, dtype="<U1")
     text = reason.reshape(n)
     for i in np.flatnonzero(status.reshape(n) != core_exact.OK).tolist() if sum(failed) else []:
         text[i] = exact_reason(
             robot, method, bounds, codes_f[:, i], reals_f[:, i], bounded.reshape(n, m)[i], max_iter
         )
-    return dict(
-        analysis="exact",
-        bounds=bounds,
-        H=H,
-        V=V,
-        tension_B=tension_B,
-        tension_A=forces[core.TENSION_A_ROW],
-        bounded=bounded,
-        lower=robot.tension_min,
-        upper=robot.tension_max,
-        success=success,
-        feasible=status == core_exact.OK,
-        status=status,
-        reason=reason,
-        iterations=codes[core_exact.ITERATIONS_ROW],
-        residual=reals[core_exact.RESIDUAL_ROW],
-        every_feasible=sum(failed) == 0,
-        positive_forces=sum(nonpositive) == 0,
-        nu=forces[core.NU_ROW],
-        nu_max=reals[core_exact.NU_MAX_ROW],
-        **({"exit_points": exit_points, "wrap": wrap} if over_pulleys else {}),
-    )
+    fields = _fields(
+        robot, "exact", bounds, forces, status, codes[core_exact.ITERATIONS_ROW], reals,
+        success, reason, sum(failed) == 0, sum(nonpositive) == 0,
+        (exit_points, wrap) if over_pulleys else None,
+    )  # fmt: skip
+    fields["feasible"] = status == core_exact.OK
+    return fields
 
 
 def linear_reason(
